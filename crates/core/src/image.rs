@@ -1,0 +1,76 @@
+//! Row-major image buffers with the origin at the top-left pixel.
+
+use serde::{Deserialize, Serialize};
+
+/// A row-major image of `T` pixels, `width × height`, top-left origin.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Image<T> {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Pixels, row by row from the top.
+    pub data: Vec<T>,
+}
+
+/// An sRGB colour image, 8 bits per channel.
+pub type Rgb8 = Image<[u8; 3]>;
+/// A z-depth image in metres (distance along the optical axis); 0 where nothing was hit.
+pub type DepthF32 = Image<f32>;
+/// A semantic image of instance ids; 0 is the stage / nothing.
+pub type SemanticU32 = Image<u32>;
+
+impl<T: Clone> Image<T> {
+    /// An image filled with `value`.
+    pub fn filled(width: u32, height: u32, value: T) -> Self {
+        Self {
+            width,
+            height,
+            data: vec![value; width as usize * height as usize],
+        }
+    }
+}
+
+impl<T> Image<T> {
+    /// Wraps `data`; `None` when its length is not `width × height`.
+    pub fn from_vec(width: u32, height: u32, data: Vec<T>) -> Option<Self> {
+        (data.len() == width as usize * height as usize).then_some(Self {
+            width,
+            height,
+            data,
+        })
+    }
+
+    /// The pixel at column `x`, row `y`; `None` outside the image.
+    pub fn get(&self, x: u32, y: u32) -> Option<&T> {
+        (x < self.width && y < self.height)
+            .then(|| &self.data[y as usize * self.width as usize + x as usize])
+    }
+
+    /// Mutable access to the pixel at column `x`, row `y`; `None` outside the image.
+    pub fn get_mut(&mut self, x: u32, y: u32) -> Option<&mut T> {
+        (x < self.width && y < self.height)
+            .then(|| &mut self.data[y as usize * self.width as usize + x as usize])
+    }
+
+    /// Row `y` as a slice.
+    pub fn row(&self, y: u32) -> &[T] {
+        let w = self.width as usize;
+        &self.data[y as usize * w..(y as usize + 1) * w]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn indexing_is_row_major_top_left() {
+        let img = Image::from_vec(3, 2, vec![0u32, 1, 2, 3, 4, 5]).unwrap();
+        assert_eq!(img.get(2, 0), Some(&2));
+        assert_eq!(img.get(0, 1), Some(&3));
+        assert_eq!(img.get(3, 0), None);
+        assert_eq!(img.row(1), &[3, 4, 5]);
+        assert!(Image::from_vec(3, 2, vec![0u8; 5]).is_none());
+    }
+}

@@ -1,0 +1,29 @@
+//! Core types shared by every modnav crate: the Habitat world frame, poses and the two quaternion
+//! orders, camera intrinsics, image buffers, the episodic map frame used by mappers, and errors.
+//!
+//! Nothing here depends on a heavy library; every other crate depends on this one.
+//!
+//! * [`frame`] — world-frame axes and the **only** place quaternions are converted between the
+//!   scene-instance order `[w,x,y,z]` and the episode order `[x,y,z,w]`.
+//! * [`pose`] — [`Pose`] in the world frame and [`MapPose`] in the episodic map frame.
+//! * [`camera`] — [`Intrinsics`] from a horizontal field of view and a resolution.
+//! * [`image`] — [`Image`] buffers: [`Rgb8`], [`DepthF32`] (metres), [`SemanticU32`].
+//! * [`error`] — [`InputError`], naming file, field and what was expected.
+//! * [`rng`] — [`Rng`], the seedable generator behind every random choice.
+
+pub mod camera;
+pub mod error;
+pub mod frame;
+pub mod image;
+pub mod pose;
+pub mod rng;
+
+pub use camera::Intrinsics;
+pub use error::{InputError, Result};
+pub use frame::{
+    quat_from_episode, quat_from_scene_instance, quat_to_episode, quat_to_scene_instance,
+};
+pub use glam;
+pub use image::{DepthF32, Image, Rgb8, SemanticU32};
+pub use pose::{MapPose, Pose};
+pub use rng::Rng;

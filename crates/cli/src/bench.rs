@@ -27,20 +27,11 @@ pub enum BenchCommand {
 pub fn peak_rss() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
-    line.split_whitespace()
-        .nth(1)?
-        .parse::<u64>()
-        .ok()
-        .map(|kb| kb * 1024)
+    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
 }
 
 pub fn run(cmd: BenchCommand) -> Result<()> {
-    let BenchCommand::Scene {
-        scene,
-        detail,
-        runs,
-        json,
-    } = cmd;
+    let BenchCommand::Scene { scene, detail, runs, json } = cmd;
     let scene = match scene {
         Some(s) => s,
         None => {
@@ -49,15 +40,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             if !si.exists() {
                 let exe = std::env::current_exe()?;
                 let st = std::process::Command::new(exe)
-                    .args([
-                        "scene",
-                        "gen",
-                        "--seed",
-                        "0",
-                        "--detail",
-                        &detail.to_string(),
-                        "--out",
-                    ])
+                    .args(["scene", "gen", "--seed", "0", "--detail", &detail.to_string(), "--out"])
                     .arg(&dir)
                     .status()
                     .context("running `modnav scene gen`")?;
@@ -75,12 +58,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
         let t = Instant::now();
         let s = modnav_scene::load_scene(&scene, None)?;
         times.push(t.elapsed().as_secs_f64());
-        info = (
-            s.triangle_count(),
-            s.vertex_count(),
-            s.objects.len(),
-            s.heap_bytes(),
-        );
+        info = (s.triangle_count(), s.vertex_count(), s.objects.len(), s.heap_bytes());
     }
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
@@ -92,7 +70,10 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
                                "load_s_min": times[0], "scene_bytes": info.3, "peak_rss_bytes": rss, "rss_before_bytes": rss0})
         );
     } else {
-        println!("| scene | triangles | objects | load (median of {}) | load (min) | scene data | peak RSS |", times.len());
+        println!(
+            "| scene | triangles | objects | load (median of {}) | load (min) | scene data | peak RSS |",
+            times.len()
+        );
         println!("|---|---|---|---|---|---|---|");
         println!(
             "| {} | {} | {} | {:.3} s | {:.3} s | {:.1} MiB | {:.1} MiB |",

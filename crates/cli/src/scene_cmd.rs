@@ -57,11 +57,7 @@ fn spinner(msg: String) -> ProgressBar {
 
 pub fn run(cmd: SceneCommand) -> Result<()> {
     match cmd {
-        SceneCommand::Info {
-            scene,
-            dataset,
-            json,
-        } => {
+        SceneCommand::Info { scene, dataset, json } => {
             let pb = spinner(format!("loading {}", scene.display()));
             let loaded = modnav_scene::load_scene(&scene, dataset.as_deref());
             pb.finish_and_clear();
@@ -81,11 +77,7 @@ pub fn run(cmd: SceneCommand) -> Result<()> {
                 println!("scene      {}", s.source.display());
                 println!("triangles  {}", s.triangle_count());
                 println!("vertices   {}", s.vertex_count());
-                println!(
-                    "bounds     min {:?} max {:?}",
-                    b.min.to_array(),
-                    b.max.to_array()
-                );
+                println!("bounds     min {:?} max {:?}", b.min.to_array(), b.max.to_array());
                 println!("objects    {}", s.objects.len());
                 for o in &s.objects {
                     println!("  {:>4}  {:<18} {}", o.id, o.category, o.name);
@@ -96,29 +88,14 @@ pub fn run(cmd: SceneCommand) -> Result<()> {
             }
             Ok(())
         }
-        SceneCommand::Gen {
-            seed,
-            out,
-            rooms,
-            floors,
-            scenes,
-            detail,
-        } => {
+        SceneCommand::Gen { seed, out, rooms, floors, scenes, detail } => {
             let pb = ProgressBar::new(scenes as u64);
             pb.set_style(
                 ProgressStyle::with_template("{bar:30} {pos}/{len} scenes {msg} [{elapsed}]")
                     .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
             for i in 0..scenes {
-                let r = generate(
-                    &GenOptions {
-                        seed: seed + i as u64,
-                        rooms,
-                        floors,
-                        detail,
-                    },
-                    &out,
-                )?;
+                let r = generate(&GenOptions { seed: seed + i as u64, rooms, floors, detail }, &out)?;
                 pb.set_message(r.scene.clone());
                 pb.inc(1);
                 pb.println(format!(

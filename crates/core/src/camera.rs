@@ -33,26 +33,15 @@ impl Intrinsics {
     /// Intrinsics with explicit clip planes; validates every value.
     pub fn new(width: u32, height: u32, hfov: f32, near: f32, far: f32) -> Result<Self> {
         if width == 0 || height == 0 {
-            return Err(InputError::new("", "resolution", "width and height > 0")
-                .found(format!("{width}x{height}")));
+            return Err(InputError::new("", "resolution", "width and height > 0").found(format!("{width}x{height}")));
         }
         if !(hfov.is_finite() && hfov > 0.0 && hfov < std::f32::consts::PI) {
-            return Err(
-                InputError::new("", "hfov", "an angle in (0°, 180°)").found(hfov.to_degrees())
-            );
+            return Err(InputError::new("", "hfov", "an angle in (0°, 180°)").found(hfov.to_degrees()));
         }
         if !(near.is_finite() && far.is_finite() && near > 0.0 && far > near) {
-            return Err(
-                InputError::new("", "near/far", "0 < near < far").found(format!("{near}/{far}"))
-            );
+            return Err(InputError::new("", "near/far", "0 < near < far").found(format!("{near}/{far}")));
         }
-        Ok(Self {
-            width,
-            height,
-            hfov,
-            near,
-            far,
-        })
+        Ok(Self { width, height, hfov, near, far })
     }
 
     /// Vertical field of view: `2·atan(tan(hfov/2)·H/W)`.
@@ -89,8 +78,7 @@ impl Intrinsics {
 
     /// The unit ray direction (camera frame) through the centre of pixel `(i, j)`.
     pub fn pixel_ray(&self, i: u32, j: u32) -> Vec3 {
-        self.unproject(Vec2::new(i as f32 + 0.5, j as f32 + 0.5), 1.0)
-            .normalize()
+        self.unproject(Vec2::new(i as f32 + 0.5, j as f32 + 0.5), 1.0).normalize()
     }
 }
 
@@ -102,11 +90,7 @@ mod tests {
     fn vfov_of_habitat_objectnav_sensor() {
         // 640x480 at 79° gives 63.45° (issue text; 2*atan(tan(39.5°)*0.75)).
         let k = Intrinsics::from_hfov_deg(640, 480, 79.0).unwrap();
-        assert!(
-            (k.vfov().to_degrees() - 63.45).abs() < 0.01,
-            "{}",
-            k.vfov().to_degrees()
-        );
+        assert!((k.vfov().to_degrees() - 63.45).abs() < 0.01, "{}", k.vfov().to_degrees());
         let square = Intrinsics::from_hfov_deg(256, 256, 90.0).unwrap();
         assert!((square.vfov().to_degrees() - 90.0).abs() < 1e-4);
         assert!((square.focal() - 128.0).abs() < 1e-3);

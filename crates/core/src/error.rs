@@ -19,17 +19,8 @@ pub struct InputError {
 
 impl InputError {
     /// Builds an error for `field` of `file` that expected `expected`.
-    pub fn new(
-        file: impl AsRef<Path>,
-        field: impl Into<String>,
-        expected: impl Into<String>,
-    ) -> Self {
-        Self {
-            file: file.as_ref().to_path_buf(),
-            field: field.into(),
-            expected: expected.into(),
-            found: String::new(),
-        }
+    pub fn new(file: impl AsRef<Path>, field: impl Into<String>, expected: impl Into<String>) -> Self {
+        Self { file: file.as_ref().to_path_buf(), field: field.into(), expected: expected.into(), found: String::new() }
     }
 
     /// Adds what was found instead of the expected value.
@@ -59,11 +50,8 @@ impl InputError {
 
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let file = if self.file.as_os_str().is_empty() {
-            "<input>".to_string()
-        } else {
-            self.file.display().to_string()
-        };
+        let file =
+            if self.file.as_os_str().is_empty() { "<input>".to_string() } else { self.file.display().to_string() };
         write!(f, "{file}: ")?;
         if !self.field.is_empty() {
             write!(f, "field `{}`: ", self.field)?;
@@ -95,13 +83,8 @@ mod tests {
 
     #[test]
     fn message_names_file_field_expected_found() {
-        let e = InputError::new("a/b.json", "rotation", "4 numbers")
-            .found("3")
-            .under("object_instances[2]");
-        assert_eq!(
-            e.to_string(),
-            "a/b.json: field `object_instances[2].rotation`: expected 4 numbers, found 3"
-        );
+        let e = InputError::new("a/b.json", "rotation", "4 numbers").found("3").under("object_instances[2]");
+        assert_eq!(e.to_string(), "a/b.json: field `object_instances[2].rotation`: expected 4 numbers, found 3");
     }
 
     #[test]

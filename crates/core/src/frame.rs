@@ -22,27 +22,18 @@ const NORM_TOLERANCE: f32 = 1e-2;
 fn checked(q: Quat, order: &str) -> Result<Quat> {
     let c = [q.x, q.y, q.z, q.w];
     if c.iter().any(|v| !v.is_finite()) {
-        return Err(
-            InputError::new("", "", format!("a finite unit quaternion {order}"))
-                .found(format!("{c:?}")),
-        );
+        return Err(InputError::new("", "", format!("a finite unit quaternion {order}")).found(format!("{c:?}")));
     }
     let n = q.length();
     if (n - 1.0).abs() > NORM_TOLERANCE {
-        return Err(
-            InputError::new("", "", format!("a unit quaternion {order} (|q| = 1)"))
-                .found(format!("|q| = {n}")),
-        );
+        return Err(InputError::new("", "", format!("a unit quaternion {order} (|q| = 1)")).found(format!("|q| = {n}")));
     }
     Ok(q.normalize())
 }
 
 /// Reads a scene-instance rotation `[w, x, y, z]` (habitat-sim's JSON order).
 pub fn quat_from_scene_instance(wxyz: [f32; 4]) -> Result<Quat> {
-    checked(
-        Quat::from_xyzw(wxyz[1], wxyz[2], wxyz[3], wxyz[0]),
-        "[w,x,y,z]",
-    )
+    checked(Quat::from_xyzw(wxyz[1], wxyz[2], wxyz[3], wxyz[0]), "[w,x,y,z]")
 }
 
 /// Writes a rotation in scene-instance order `[w, x, y, z]`.
@@ -52,10 +43,7 @@ pub fn quat_to_scene_instance(q: Quat) -> [f32; 4] {
 
 /// Reads an episode rotation `[x, y, z, w]` (habitat-lab's `quaternion_from_coeff` order).
 pub fn quat_from_episode(xyzw: [f32; 4]) -> Result<Quat> {
-    checked(
-        Quat::from_xyzw(xyzw[0], xyzw[1], xyzw[2], xyzw[3]),
-        "[x,y,z,w]",
-    )
+    checked(Quat::from_xyzw(xyzw[0], xyzw[1], xyzw[2], xyzw[3]), "[x,y,z,w]")
 }
 
 /// Writes a rotation in episode order `[x, y, z, w]`.
@@ -68,10 +56,8 @@ pub fn quat_to_episode(q: Quat) -> [f32; 4] {
 pub fn reframe_rotation(up: Vec3, front: Vec3) -> Result<Quat> {
     let (u, f) = (up.normalize_or_zero(), front.normalize_or_zero());
     if u == Vec3::ZERO || f == Vec3::ZERO || u.cross(f).length() < 1e-4 {
-        return Err(
-            InputError::new("", "up/front", "two non-zero, non-parallel vectors")
-                .found(format!("up {up:?}, front {front:?}")),
-        );
+        return Err(InputError::new("", "up/front", "two non-zero, non-parallel vectors")
+            .found(format!("up {up:?}, front {front:?}")));
     }
     // Orthonormal asset basis (right, up, back) expressed in asset coordinates.
     let f = (f - u * u.dot(f)).normalize();

@@ -23,34 +23,24 @@ pub type SemanticU32 = Image<u32>;
 impl<T: Clone> Image<T> {
     /// An image filled with `value`.
     pub fn filled(width: u32, height: u32, value: T) -> Self {
-        Self {
-            width,
-            height,
-            data: vec![value; width as usize * height as usize],
-        }
+        Self { width, height, data: vec![value; width as usize * height as usize] }
     }
 }
 
 impl<T> Image<T> {
     /// Wraps `data`; `None` when its length is not `width × height`.
     pub fn from_vec(width: u32, height: u32, data: Vec<T>) -> Option<Self> {
-        (data.len() == width as usize * height as usize).then_some(Self {
-            width,
-            height,
-            data,
-        })
+        (data.len() == width as usize * height as usize).then_some(Self { width, height, data })
     }
 
     /// The pixel at column `x`, row `y`; `None` outside the image.
     pub fn get(&self, x: u32, y: u32) -> Option<&T> {
-        (x < self.width && y < self.height)
-            .then(|| &self.data[y as usize * self.width as usize + x as usize])
+        (x < self.width && y < self.height).then(|| &self.data[y as usize * self.width as usize + x as usize])
     }
 
     /// Mutable access to the pixel at column `x`, row `y`; `None` outside the image.
     pub fn get_mut(&mut self, x: u32, y: u32) -> Option<&mut T> {
-        (x < self.width && y < self.height)
-            .then(|| &mut self.data[y as usize * self.width as usize + x as usize])
+        (x < self.width && y < self.height).then(|| &mut self.data[y as usize * self.width as usize + x as usize])
     }
 
     /// Row `y` as a slice.

@@ -20,9 +20,7 @@ pub mod rng;
 
 pub use camera::Intrinsics;
 pub use error::{InputError, Result};
-pub use frame::{
-    quat_from_episode, quat_from_scene_instance, quat_to_episode, quat_to_scene_instance,
-};
+pub use frame::{quat_from_episode, quat_from_scene_instance, quat_to_episode, quat_to_scene_instance};
 pub use glam;
 pub use image::{DepthF32, Image, Rgb8, SemanticU32};
 pub use pose::{MapPose, Pose};

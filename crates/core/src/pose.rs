@@ -25,10 +25,7 @@ impl Default for Pose {
 
 impl Pose {
     /// The pose at the origin looking down −Z.
-    pub const IDENTITY: Pose = Pose {
-        position: Vec3::ZERO,
-        rotation: Quat::IDENTITY,
-    };
+    pub const IDENTITY: Pose = Pose { position: Vec3::ZERO, rotation: Quat::IDENTITY };
 
     /// A pose from a position and a rotation.
     pub fn new(position: Vec3, rotation: Quat) -> Self {
@@ -37,10 +34,7 @@ impl Pose {
 
     /// A pose standing at `position` with heading `yaw` (counter-clockwise from −Z, seen from above).
     pub fn from_yaw(position: Vec3, yaw: f32) -> Self {
-        Self {
-            position,
-            rotation: frame::rotation_from_yaw(yaw),
-        }
+        Self { position, rotation: frame::rotation_from_yaw(yaw) }
     }
 
     /// The local → world matrix.
@@ -60,10 +54,7 @@ impl Pose {
 
     /// The composition `self · other` (apply `other`, then `self`).
     pub fn compose(&self, other: &Pose) -> Pose {
-        Pose {
-            position: self.transform_point(other.position),
-            rotation: (self.rotation * other.rotation).normalize(),
-        }
+        Pose { position: self.transform_point(other.position), rotation: (self.rotation * other.rotation).normalize() }
     }
 
     /// The world direction this pose looks along (its local −Z).
@@ -107,12 +98,7 @@ impl MapPose {
         // Only the start's heading anchors the frame (gravity stays up), as in VLFM/SemExp.
         let anchor = Pose::from_yaw(origin.position, origin.yaw());
         let d = anchor.inverse_transform_point(pose.position); // x right, y up, z back
-        Self {
-            x: -d.z,
-            y: -d.x,
-            z: d.y,
-            yaw: wrap_angle(pose.yaw() - origin.yaw()),
-        }
+        Self { x: -d.z, y: -d.x, z: d.y, yaw: wrap_angle(pose.yaw() - origin.yaw()) }
     }
 
     /// Converts a map-frame point (x forward, y left, z up) back to world coordinates.
@@ -145,10 +131,7 @@ mod tests {
         assert!((m.yaw - FRAC_PI_2).abs() < 1e-5);
         // Start turned left by 90° (facing -X): a point at -X of the start is straight ahead.
         let start = Pose::from_yaw(Vec3::ZERO, FRAC_PI_2);
-        let m = MapPose::from_world(
-            &Pose::from_yaw(Vec3::new(-2.0, 0.0, 0.0), FRAC_PI_2),
-            &start,
-        );
+        let m = MapPose::from_world(&Pose::from_yaw(Vec3::new(-2.0, 0.0, 0.0), FRAC_PI_2), &start);
         assert!((m.x - 2.0).abs() < 1e-5 && m.y.abs() < 1e-5 && m.yaw.abs() < 1e-5);
         // and +Z (behind-right in world terms for a -X facing agent) is to its left.
         let m = MapPose::from_world(&Pose::from_yaw(Vec3::new(0.0, 0.0, 1.0), 0.0), &start);
@@ -178,8 +161,6 @@ mod tests {
         let c = a.compose(&b);
         // b is 1 m ahead of a; a faces -X, so c is at x = 0.
         assert!((c.position - Vec3::new(0.0, 0.0, 0.0)).length() < 1e-5);
-        assert!(
-            (a.inverse_transform_point(a.transform_point(Vec3::ONE)) - Vec3::ONE).length() < 1e-5
-        );
+        assert!((a.inverse_transform_point(a.transform_point(Vec3::ONE)) - Vec3::ONE).length() < 1e-5);
     }
 }

@@ -10,9 +10,7 @@ pub struct Rng {
 impl Rng {
     /// A generator seeded with `seed`.
     pub fn new(seed: u64) -> Self {
-        Self {
-            state: seed ^ 0x9E37_79B9_7F4A_7C15,
-        }
+        Self { state: seed ^ 0x9E37_79B9_7F4A_7C15 }
     }
 
     /// A generator for a named sub-stream of `seed`, independent of how many numbers other streams drew.
@@ -48,7 +46,7 @@ impl Rng {
         if n == 0 {
             return 0;
         }
-        ((self.next_u64() >> 32) * n as u64 >> 32) as usize
+        (((self.next_u64() >> 32) * n as u64) >> 32) as usize
     }
 
     /// A uniformly chosen element of `items`.
@@ -90,9 +88,6 @@ mod tests {
             assert!((2.0..3.0).contains(&x));
             assert!(r.below(5) < 5);
         }
-        assert_ne!(
-            Rng::stream(1, "a").next_u64(),
-            Rng::stream(1, "b").next_u64()
-        );
+        assert_ne!(Rng::stream(1, "a").next_u64(), Rng::stream(1, "b").next_u64());
     }
 }

@@ -27,19 +27,13 @@ pub type Result<T, E = SceneError> = std::result::Result<T, E>;
 
 /// Reads a whole file, naming it in the error.
 pub fn read_file(path: &std::path::Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| SceneError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    std::fs::read(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })
 }
 
 /// Writes a file atomically: to a temporary sibling first, then renamed into place, so that a
 /// crash never leaves a partial file under the final name.
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    let io = |source| SceneError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
+    let io = |source| SceneError::Io { path: path.to_path_buf(), source };
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io)?;
     }

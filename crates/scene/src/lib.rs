@@ -19,6 +19,5 @@ pub mod synth;
 pub use error::{Result, SceneError};
 pub use load::{load_asset, load_scene};
 pub use model::{
-    Aabb, Asset, Material, Mesh, MotionType, ObjectInstance, Owner, Region, Scene, Texture,
-    TranslationOrigin,
+    Aabb, Asset, Material, Mesh, MotionType, ObjectInstance, Owner, Region, Scene, Texture, TranslationOrigin,
 };

@@ -15,10 +15,7 @@ pub struct Aabb {
 
 impl Aabb {
     /// The empty box (grows from nothing).
-    pub const EMPTY: Aabb = Aabb {
-        min: Vec3::splat(f32::INFINITY),
-        max: Vec3::splat(f32::NEG_INFINITY),
-    };
+    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
 
     /// The box around `points` (empty when there are none).
     pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Self {
@@ -37,10 +34,7 @@ impl Aabb {
 
     /// The union of two boxes.
     pub fn union(&self, o: &Aabb) -> Aabb {
-        Aabb {
-            min: self.min.min(o.min),
-            max: self.max.max(o.max),
-        }
+        Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
     }
 
     /// Whether the box holds no point.
@@ -110,12 +104,7 @@ pub struct Material {
 
 impl Default for Material {
     fn default() -> Self {
-        Self {
-            name: "default".into(),
-            base_color: [0.8, 0.8, 0.8, 1.0],
-            base_color_texture: None,
-            double_sided: false,
-        }
+        Self { name: "default".into(), base_color: [0.8, 0.8, 0.8, 1.0], base_color_texture: None, double_sided: false }
     }
 }
 
@@ -227,9 +216,7 @@ impl Scene {
 
     /// Bounds of all geometry.
     pub fn bounds(&self) -> Aabb {
-        self.meshes.iter().fold(Aabb::EMPTY, |b, m| {
-            b.union(&Aabb::from_points(m.positions.iter().copied()))
-        })
+        self.meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&Aabb::from_points(m.positions.iter().copied())))
     }
 
     /// Records a warning and logs it.
@@ -243,11 +230,12 @@ impl Scene {
         let tex_base = self.textures.len();
         self.textures.extend(asset.textures.iter().cloned());
         let mat_base = self.materials.len();
-        self.materials
-            .extend(asset.materials.iter().map(|m| Material {
-                base_color_texture: m.base_color_texture.map(|t| t + tex_base),
-                ..m.clone()
-            }));
+        self.materials.extend(
+            asset
+                .materials
+                .iter()
+                .map(|m| Material { base_color_texture: m.base_color_texture.map(|t| t + tex_base), ..m.clone() }),
+        );
         for mesh in &asset.meshes {
             self.meshes.push(transform_mesh(mesh, transform, mat_base));
             self.owners.push(owner);
@@ -259,12 +247,7 @@ impl Scene {
         let geo: usize = self
             .meshes
             .iter()
-            .map(|m| {
-                m.positions.len() * 12
-                    + m.normals.len() * 12
-                    + m.uvs.len() * 8
-                    + m.triangles.len() * 12
-            })
+            .map(|m| m.positions.len() * 12 + m.normals.len() * 12 + m.uvs.len() * 8 + m.triangles.len() * 12)
             .sum();
         geo + self.textures.iter().map(|t| t.rgba8.len()).sum::<usize>()
     }
@@ -286,18 +269,12 @@ pub struct Asset {
 impl Asset {
     /// Bounds of all geometry in the asset frame.
     pub fn bounds(&self) -> Aabb {
-        self.meshes.iter().fold(Aabb::EMPTY, |b, m| {
-            b.union(&Aabb::from_points(m.positions.iter().copied()))
-        })
+        self.meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&Aabb::from_points(m.positions.iter().copied())))
     }
 
     /// Bounds after `m`, computed from every vertex (exact, unlike [`Aabb::transformed`]).
     pub fn bounds_after(&self, m: &Mat4) -> Aabb {
-        Aabb::from_points(
-            self.meshes
-                .iter()
-                .flat_map(|mesh| mesh.positions.iter().map(|p| m.transform_point3(*p))),
-        )
+        Aabb::from_points(self.meshes.iter().flat_map(|mesh| mesh.positions.iter().map(|p| m.transform_point3(*p))))
     }
 
     /// Total triangle count.
@@ -307,11 +284,7 @@ impl Asset {
 
     /// Wraps the asset as a scene whose single owner is the stage.
     pub fn into_scene(self, source: PathBuf) -> Scene {
-        let mut scene = Scene {
-            source,
-            warnings: self.warnings.clone(),
-            ..Default::default()
-        };
+        let mut scene = Scene { source, warnings: self.warnings.clone(), ..Default::default() };
         scene.append_meshes(&self, &Mat4::IDENTITY, Owner::Stage);
         scene
     }
@@ -324,16 +297,8 @@ pub fn transform_mesh(mesh: &Mesh, m: &Mat4, material_base: usize) -> Mesh {
     let mirror = m.determinant() < 0.0;
     Mesh {
         name: mesh.name.clone(),
-        positions: mesh
-            .positions
-            .iter()
-            .map(|p| m.transform_point3(*p))
-            .collect(),
-        normals: mesh
-            .normals
-            .iter()
-            .map(|v| (n * *v).normalize_or(Vec3::Y))
-            .collect(),
+        positions: mesh.positions.iter().map(|p| m.transform_point3(*p)).collect(),
+        normals: mesh.normals.iter().map(|v| (n * *v).normalize_or(Vec3::Y)).collect(),
         uvs: mesh.uvs.clone(),
         triangles: if mirror {
             mesh.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect()

@@ -9,20 +9,13 @@ use std::path::Path;
 
 /// Loads an `.obj` file (triangulated; MTL diffuse colour and texture when present).
 pub fn load_obj(path: &Path) -> Result<Asset> {
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
+    let opts = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
     let (models, mtl) = tobj::load_obj(path, &opts).map_err(|e| match e {
         tobj::LoadError::OpenFileFailed => SceneError::Io {
             path: path.into(),
             source: std::io::Error::new(std::io::ErrorKind::NotFound, "cannot open"),
         },
-        other => InputError::new(path, "OBJ", "a valid Wavefront OBJ file")
-            .found(other)
-            .into(),
+        other => InputError::new(path, "OBJ", "a valid Wavefront OBJ file").found(other).into(),
     })?;
     let mut asset = Asset::default();
     let base = path.parent().unwrap_or(Path::new("."));
@@ -39,8 +32,7 @@ pub fn load_obj(path: &Path) -> Result<Asset> {
                 if let Some(tex) = m.diffuse_texture.as_deref() {
                     let p = base.join(tex);
                     match std::fs::read(&p).map_err(|e| e.to_string()).and_then(|b| {
-                        crate::gltf::texture::decode(&b, &p.display().to_string())
-                            .map_err(|e| e.to_string())
+                        crate::gltf::texture::decode(&b, &p.display().to_string()).map_err(|e| e.to_string())
                     }) {
                         Ok(t) => {
                             asset.textures.push(t);
@@ -60,10 +52,7 @@ pub fn load_obj(path: &Path) -> Result<Asset> {
         }
         Err(e) => {
             if !matches!(e, tobj::LoadError::GenericFailure) {
-                asset.warnings.push(format!(
-                    "{}: MTL not loaded ({e}); default material used",
-                    path.display()
-                ));
+                asset.warnings.push(format!("{}: MTL not loaded ({e}); default material used", path.display()));
             }
         }
     }
@@ -80,11 +69,7 @@ pub fn load_obj(path: &Path) -> Result<Asset> {
             .into());
         }
         let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(Vec3::from_slice).collect();
-        let triangles: Vec<[u32; 3]> = m
-            .indices
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]])
-            .collect();
+        let triangles: Vec<[u32; 3]> = m.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
         if let Some(bad) = m.indices.iter().find(|&&i| i as usize >= positions.len()) {
             return Err(InputError::new(
                 path,
@@ -95,34 +80,18 @@ pub fn load_obj(path: &Path) -> Result<Asset> {
             .into());
         }
         let normals = if m.normals.len() == m.positions.len() {
-            m.normals
-                .chunks_exact(3)
-                .map(|c| Vec3::from_slice(c).normalize_or(Vec3::Y))
-                .collect()
+            m.normals.chunks_exact(3).map(|c| Vec3::from_slice(c).normalize_or(Vec3::Y)).collect()
         } else {
             compute_normals(&positions, &triangles)
         };
         let uvs = if m.texcoords.len() / 2 == positions.len() {
             // OBJ's v runs up; glTF's (and ours) runs down.
-            m.texcoords
-                .chunks_exact(2)
-                .map(|c| Vec2::new(c[0], 1.0 - c[1]))
-                .collect()
+            m.texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], 1.0 - c[1])).collect()
         } else {
             vec![Vec2::ZERO; positions.len()]
         };
-        let material = m
-            .material_id
-            .filter(|&i| i < default_material)
-            .unwrap_or(default_material);
-        asset.meshes.push(Mesh {
-            name: model.name,
-            positions,
-            normals,
-            uvs,
-            triangles,
-            material,
-        });
+        let material = m.material_id.filter(|&i| i < default_material).unwrap_or(default_material);
+        asset.meshes.push(Mesh { name: model.name, positions, normals, uvs, triangles, material });
     }
     Ok(asset)
 }

@@ -73,12 +73,7 @@ fn view_bytes<'a>(
     let data = &buffers[view.buffer().index()];
     let (start, len) = (view.offset(), view.length());
     data.get(start..start.saturating_add(len)).ok_or_else(|| {
-        InputError::new(
-            file,
-            format!("bufferViews[{}]", view.index()),
-            "a range inside its buffer",
-        )
-        .found(format!(
+        InputError::new(file, format!("bufferViews[{}]", view.index()), "a range inside its buffer").found(format!(
             "{start}..{} of {} bytes (for {field})",
             start.saturating_add(len),
             data.len()
@@ -97,21 +92,13 @@ pub fn read_f32(
     let t = accessor.data_type();
     let csize = component_size(t);
     let count = accessor.count();
-    let mut out =
-        vec![
-            0f32;
-            count
-                .checked_mul(n)
-                .ok_or_else(|| InputError::new(file, &field, "a sane count"))?
-        ];
+    let mut out = vec![0f32; count.checked_mul(n).ok_or_else(|| InputError::new(file, &field, "a sane count"))?];
     if let Some(view) = accessor.view() {
         let bytes = view_bytes(&view, buffers, file, &field)?;
         let elem = n * csize;
         let stride = view.stride().unwrap_or(elem);
         if stride < elem {
-            return Err(
-                InputError::new(file, &field, format!("a byteStride ≥ {elem}")).found(stride),
-            );
+            return Err(InputError::new(file, &field, format!("a byteStride ≥ {elem}")).found(stride));
         }
         let off = accessor.offset();
         if count > 0 {
@@ -144,29 +131,16 @@ pub fn read_f32(
         for j in 0..k {
             let ia = idx.offset() + j * isz;
             let va = vals.offset() + j * n * csize;
-            let (Some(ibytes), Some(vbytes)) = (ib.get(ia..ia + isz), vb.get(va..va + n * csize))
-            else {
-                return Err(InputError::new(
-                    file,
-                    format!("{field}.sparse"),
-                    "indices and values inside their views",
-                ));
+            let (Some(ibytes), Some(vbytes)) = (ib.get(ia..ia + isz), vb.get(va..va + n * csize)) else {
+                return Err(InputError::new(file, format!("{field}.sparse"), "indices and values inside their views"));
             };
             let target = component(ibytes, it, false) as usize;
             if target >= count {
-                return Err(InputError::new(
-                    file,
-                    format!("{field}.sparse.indices"),
-                    format!("indices < {count}"),
-                )
-                .found(target));
+                return Err(InputError::new(file, format!("{field}.sparse.indices"), format!("indices < {count}"))
+                    .found(target));
             }
             for c in 0..n {
-                out[target * n + c] = component(
-                    &vbytes[c * csize..(c + 1) * csize],
-                    t,
-                    accessor.normalized(),
-                );
+                out[target * n + c] = component(&vbytes[c * csize..(c + 1) * csize], t, accessor.normalized());
             }
         }
     }
@@ -177,23 +151,12 @@ pub fn read_f32(
 }
 
 /// Reads an index accessor (u8/u16/u32 scalars) as u32.
-pub fn read_indices(
-    accessor: &gltf::Accessor<'_>,
-    buffers: &[Vec<u8>],
-    file: &Path,
-) -> Result<Vec<u32>, InputError> {
+pub fn read_indices(accessor: &gltf::Accessor<'_>, buffers: &[Vec<u8>], file: &Path) -> Result<Vec<u32>, InputError> {
     let field = format!("accessors[{}]", accessor.index());
     if accessor.dimensions() != Dimensions::Scalar
-        || !matches!(
-            accessor.data_type(),
-            DataType::U8 | DataType::U16 | DataType::U32
-        )
+        || !matches!(accessor.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
     {
-        return Err(InputError::new(
-            file,
-            field,
-            "indices as unsigned integer scalars",
-        ));
+        return Err(InputError::new(file, field, "indices as unsigned integer scalars"));
     }
     let (v, _) = read_f32(accessor, buffers, file)?;
     // u32 indices above 2^24 would lose precision through f32; read those exactly.

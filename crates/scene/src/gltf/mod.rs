@@ -32,14 +32,13 @@ pub fn load_gltf(path: &Path) -> Result<Asset> {
     load_gltf_bytes(&bytes, path)
 }
 
-fn split_glb<'a>(
-    bytes: &'a [u8],
-    file: &Path,
-) -> Result<(std::borrow::Cow<'a, [u8]>, Option<Vec<u8>>)> {
+/// A GLB's JSON chunk and optional BIN chunk.
+type GlbChunks<'a> = (std::borrow::Cow<'a, [u8]>, Option<Vec<u8>>);
+
+fn split_glb<'a>(bytes: &'a [u8], file: &Path) -> Result<GlbChunks<'a>> {
     if bytes.starts_with(b"glTF") {
-        let glb = gltf::binary::Glb::from_slice(bytes).map_err(|e| {
-            InputError::new(file, "GLB header/chunks", "a well-formed GLB container").found(e)
-        })?;
+        let glb = gltf::binary::Glb::from_slice(bytes)
+            .map_err(|e| InputError::new(file, "GLB header/chunks", "a well-formed GLB container").found(e))?;
         Ok((glb.json, glb.bin.map(|b| b.into_owned())))
     } else {
         Ok((std::borrow::Cow::Borrowed(bytes), None))
@@ -57,35 +56,24 @@ pub fn load_gltf_bytes(bytes: &[u8], file: &Path) -> Result<Asset> {
             return Err(InputError::new(
                 file,
                 "extensionsRequired",
-                format!(
-                    "only extensions modnav decodes ({})",
-                    SUPPORTED_REQUIRED.join(", ")
-                ),
+                format!("only extensions modnav decodes ({})", SUPPORTED_REQUIRED.join(", ")),
             )
-            .found(format!(
-                "required extension {ext}, which modnav does not decode"
-            ))
+            .found(format!("required extension {ext}, which modnav does not decode"))
             .into());
         }
     }
     for ext in &root.extensions_used {
         if !SUPPORTED_REQUIRED.contains(&ext.as_str()) && !root.extensions_required.contains(ext) {
-            warnings.push(format!(
-                "{}: optional glTF extension {ext} is ignored",
-                file.display()
-            ));
+            warnings.push(format!("{}: optional glTF extension {ext} is ignored", file.display()));
         }
     }
     root.extensions_required.clear();
     root.extensions_used.clear();
     let doc = gltf::Document::from_json(root).map_err(|e| {
         let msg = match &e {
-            gltf::Error::Validation(errs) => errs
-                .iter()
-                .take(3)
-                .map(|(p, err)| format!("{p}: {err}"))
-                .collect::<Vec<_>>()
-                .join("; "),
+            gltf::Error::Validation(errs) => {
+                errs.iter().take(3).map(|(p, err)| format!("{p}: {err}")).collect::<Vec<_>>().join("; ")
+            }
             other => other.to_string(),
         };
         InputError::new(file, "glTF document", "a valid glTF 2.0 document").found(msg)
@@ -94,10 +82,7 @@ pub fn load_gltf_bytes(bytes: &[u8], file: &Path) -> Result<Asset> {
     let mut buffers = load_buffers(&doc, blob, base, file)?;
     meshopt::decode_views(doc.as_json(), &mut buffers, file)?;
 
-    let mut asset = Asset {
-        warnings,
-        ..Default::default()
-    };
+    let mut asset = Asset { warnings, ..Default::default() };
     let (materials, textures, tex_warnings) = load_materials(&doc, &buffers, base, file)?;
     asset.materials = materials;
     asset.textures = textures;
@@ -108,20 +93,10 @@ pub fn load_gltf_bytes(bytes: &[u8], file: &Path) -> Result<Asset> {
     let scene = doc.default_scene().or_else(|| doc.scenes().next());
     let roots: Vec<gltf::Node> = match &scene {
         Some(s) => s.nodes().collect(),
-        None => doc
-            .nodes()
-            .filter(|n| {
-                !doc.nodes()
-                    .any(|p| p.children().any(|c| c.index() == n.index()))
-            })
-            .collect(),
+        None => doc.nodes().filter(|n| !doc.nodes().any(|p| p.children().any(|c| c.index() == n.index()))).collect(),
     };
     let transforms: Vec<_> = doc.materials().map(|m| uv_transform(&m)).collect();
-    let mut stack: Vec<(gltf::Node, Mat4, usize)> = roots
-        .into_iter()
-        .rev()
-        .map(|n| (n, Mat4::IDENTITY, 0))
-        .collect();
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> = roots.into_iter().rev().map(|n| (n, Mat4::IDENTITY, 0)).collect();
     while let Some((node, parent, depth)) = stack.pop() {
         if depth > 64 {
             return Err(InputError::new(
@@ -133,17 +108,14 @@ pub fn load_gltf_bytes(bytes: &[u8], file: &Path) -> Result<Asset> {
         }
         let local = Mat4::from_cols_array_2d(&node.transform().matrix());
         if !local.is_finite() {
-            return Err(
-                InputError::new(file, node_field(&node), "a finite node transform")
-                    .found(format!("{:?}", local.to_cols_array()))
-                    .into(),
-            );
+            return Err(InputError::new(file, node_field(&node), "a finite node transform")
+                .found(format!("{:?}", local.to_cols_array()))
+                .into());
         }
         let world = parent * local;
         if let Some(mesh) = node.mesh() {
             for prim in mesh.primitives() {
-                let Some(m) = read_primitive(&prim, &buffers, file, &node, &mut asset.warnings)?
-                else {
+                let Some(m) = read_primitive(&prim, &buffers, file, &node, &mut asset.warnings)? else {
                     continue;
                 };
                 let material = prim.material().index().unwrap_or(default_material);
@@ -155,9 +127,7 @@ pub fn load_gltf_bytes(bytes: &[u8], file: &Path) -> Result<Asset> {
                 }
                 m.material = material;
                 m.name = node.name().or(mesh.name()).unwrap_or("").to_string();
-                asset
-                    .meshes
-                    .push(crate::model::transform_mesh(&m, &world, 0));
+                asset.meshes.push(crate::model::transform_mesh(&m, &world, 0));
             }
         }
         for child in node.children().collect::<Vec<_>>().into_iter().rev() {
@@ -196,10 +166,7 @@ fn read_primitive(
 ) -> Result<Option<Mesh>> {
     use gltf::mesh::Mode;
     let mode = prim.mode();
-    if !matches!(
-        mode,
-        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-    ) {
+    if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
         warnings.push(format!(
             "{}: {} primitive {} skipped: {mode:?} is not triangles",
             file.display(),
@@ -219,12 +186,7 @@ fn read_primitive(
     };
     let (p, n) = accessor::read_f32(&pos, buffers, file)?;
     if n != 3 {
-        return Err(InputError::new(
-            file,
-            format!("accessors[{}]", pos.index()),
-            "VEC3 positions",
-        )
-        .into());
+        return Err(InputError::new(file, format!("accessors[{}]", pos.index()), "VEC3 positions").into());
     }
     let positions: Vec<Vec3> = p.chunks_exact(3).map(Vec3::from_slice).collect();
     let count = positions.len();
@@ -244,17 +206,9 @@ fn read_primitive(
     let triangles: Vec<[u32; 3]> = match mode {
         Mode::Triangles => flat.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
         Mode::TriangleStrip => (2..flat.len())
-            .map(|i| {
-                if i % 2 == 0 {
-                    [flat[i - 2], flat[i - 1], flat[i]]
-                } else {
-                    [flat[i - 1], flat[i - 2], flat[i]]
-                }
-            })
+            .map(|i| if i % 2 == 0 { [flat[i - 2], flat[i - 1], flat[i]] } else { [flat[i - 1], flat[i - 2], flat[i]] })
             .collect(),
-        _ => (2..flat.len())
-            .map(|i| [flat[0], flat[i - 1], flat[i]])
-            .collect(),
+        _ => (2..flat.len()).map(|i| [flat[0], flat[i - 1], flat[i]]).collect(),
     };
     let normals = match prim.get(&gltf::Semantic::Normals) {
         Some(acc) => {
@@ -267,9 +221,7 @@ fn read_primitive(
                 )
                 .into());
             }
-            v.chunks_exact(3)
-                .map(|c| Vec3::from_slice(c).normalize_or(Vec3::Y))
-                .collect()
+            v.chunks_exact(3).map(|c| Vec3::from_slice(c).normalize_or(Vec3::Y)).collect()
         }
         None => compute_normals(&positions, &triangles),
     };
@@ -288,46 +240,26 @@ fn read_primitive(
         }
         None => vec![Vec2::ZERO; count],
     };
-    Ok(Some(Mesh {
-        name: String::new(),
-        positions,
-        normals,
-        uvs,
-        triangles,
-        material: 0,
-    }))
+    Ok(Some(Mesh { name: String::new(), positions, normals, uvs, triangles, material: 0 }))
 }
 
 fn load_uri(uri: &str, base: &Path, file: &Path, field: &str) -> Result<Vec<u8>> {
     if let Some(rest) = uri.strip_prefix("data:") {
-        let (_, data) = rest
-            .split_once(";base64,")
-            .ok_or_else(|| InputError::new(file, field, "a base64 data: URI"))?;
-        return base64_decode(data)
-            .ok_or_else(|| InputError::new(file, field, "valid base64 data").into());
+        let (_, data) =
+            rest.split_once(";base64,").ok_or_else(|| InputError::new(file, field, "a base64 data: URI"))?;
+        return base64_decode(data).ok_or_else(|| InputError::new(file, field, "valid base64 data").into());
     }
     if uri.contains("://") {
-        return Err(
-            InputError::new(file, field, "a relative file URI or a data: URI")
-                .found(uri)
-                .into(),
-        );
+        return Err(InputError::new(file, field, "a relative file URI or a data: URI").found(uri).into());
     }
     let rel = percent_decode(uri);
     let path = base.join(&rel);
     std::fs::read(&path).map_err(|e| {
-        SceneError::Input(
-            InputError::new(file, field, format!("a readable file {}", path.display())).found(e),
-        )
+        SceneError::Input(InputError::new(file, field, format!("a readable file {}", path.display())).found(e))
     })
 }
 
-fn load_buffers(
-    doc: &gltf::Document,
-    mut blob: Option<Vec<u8>>,
-    base: &Path,
-    file: &Path,
-) -> Result<Vec<Vec<u8>>> {
+fn load_buffers(doc: &gltf::Document, mut blob: Option<Vec<u8>>, base: &Path, file: &Path) -> Result<Vec<Vec<u8>>> {
     let mut out = Vec::new();
     for buf in doc.buffers() {
         let field = format!("buffers[{}]", buf.index());
@@ -338,16 +270,12 @@ fn load_buffers(
         let data = match buf.source() {
             gltf::buffer::Source::Uri(uri) => load_uri(uri, base, file, &field)?,
             gltf::buffer::Source::Bin if fallback => vec![0u8; buf.length()],
-            gltf::buffer::Source::Bin => blob
-                .take()
-                .ok_or_else(|| InputError::new(file, &field, "a GLB BIN chunk"))?,
+            gltf::buffer::Source::Bin => blob.take().ok_or_else(|| InputError::new(file, &field, "a GLB BIN chunk"))?,
         };
         if data.len() < buf.length() {
-            return Err(
-                InputError::new(file, field, format!("{} bytes", buf.length()))
-                    .found(format!("{} bytes", data.len()))
-                    .into(),
-            );
+            return Err(InputError::new(file, field, format!("{} bytes", buf.length()))
+                .found(format!("{} bytes", data.len()))
+                .into());
         }
         out.push(data);
     }
@@ -356,12 +284,7 @@ fn load_buffers(
 
 type Materials = (Vec<Material>, Vec<Texture>, Vec<String>);
 
-fn load_materials(
-    doc: &gltf::Document,
-    buffers: &[Vec<u8>],
-    base: &Path,
-    file: &Path,
-) -> Result<Materials> {
+fn load_materials(doc: &gltf::Document, buffers: &[Vec<u8>], base: &Path, file: &Path) -> Result<Materials> {
     let mut textures = Vec::new();
     let mut warnings = Vec::new();
     let mut by_image: HashMap<usize, Option<usize>> = HashMap::new();
@@ -420,26 +343,16 @@ fn load_image(
     base: &Path,
     file: &Path,
 ) -> std::result::Result<Texture, String> {
-    let img = doc
-        .images()
-        .nth(index)
-        .ok_or_else(|| format!("no image {index}"))?;
+    let img = doc.images().nth(index).ok_or_else(|| format!("no image {index}"))?;
     let field = format!("images[{index}]");
     let bytes = match img.source() {
         gltf::image::Source::View { view, .. } => {
             let data = &buffers[view.buffer().index()];
-            data.get(view.offset()..view.offset() + view.length())
-                .ok_or("bufferView outside its buffer")?
-                .to_vec()
+            data.get(view.offset()..view.offset() + view.length()).ok_or("bufferView outside its buffer")?.to_vec()
         }
-        gltf::image::Source::Uri { uri, .. } => {
-            load_uri(uri, base, file, &field).map_err(|e| e.to_string())?
-        }
+        gltf::image::Source::Uri { uri, .. } => load_uri(uri, base, file, &field).map_err(|e| e.to_string())?,
     };
-    let name = img
-        .name()
-        .map(str::to_string)
-        .unwrap_or_else(|| format!("{}#{field}", file.display()));
+    let name = img.name().map(str::to_string).unwrap_or_else(|| format!("{}#{field}", file.display()));
     texture::decode(&bytes, &name).map_err(|e| e.to_string())
 }
 

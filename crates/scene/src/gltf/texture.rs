@@ -21,10 +21,9 @@ impl std::fmt::Display for TextureError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             TextureError::Invalid(s) => write!(f, "{s}"),
-            TextureError::NeedsConversion(s) => write!(
-                f,
-                "{s}; run `modnav assets convert` to transcode it with basisu"
-            ),
+            TextureError::NeedsConversion(s) => {
+                write!(f, "{s}; run `modnav assets convert` to transcode it with basisu")
+            }
         }
     }
 }
@@ -39,31 +38,19 @@ pub fn decode(bytes: &[u8], name: &str) -> Result<Texture, TextureError> {
     if is_ktx2(bytes) {
         return decode_ktx2(bytes, name);
     }
-    let img = image::load_from_memory(bytes)
-        .map_err(|e| TextureError::Invalid(format!("image decode failed: {e}")))?;
+    let img = image::load_from_memory(bytes).map_err(|e| TextureError::Invalid(format!("image decode failed: {e}")))?;
     let rgba = img.to_rgba8();
-    Ok(Texture {
-        name: name.to_string(),
-        width: rgba.width(),
-        height: rgba.height(),
-        rgba8: rgba.into_raw(),
-    })
+    Ok(Texture { name: name.to_string(), width: rgba.width(), height: rgba.height(), rgba8: rgba.into_raw() })
 }
 
 fn decode_ktx2(bytes: &[u8], name: &str) -> Result<Texture, TextureError> {
-    let reader = ktx2::Reader::new(bytes)
-        .map_err(|e| TextureError::Invalid(format!("KTX2 parse failed: {e:?}")))?;
+    let reader = ktx2::Reader::new(bytes).map_err(|e| TextureError::Invalid(format!("KTX2 parse failed: {e:?}")))?;
     let header = reader.header();
     let (w, h) = (header.pixel_width, header.pixel_height.max(1));
     if w == 0 || w > 16384 || h > 16384 {
-        return Err(TextureError::Invalid(format!(
-            "KTX2 size {w}x{h} outside 1..16384"
-        )));
+        return Err(TextureError::Invalid(format!("KTX2 size {w}x{h} outside 1..16384")));
     }
-    let level = reader
-        .levels()
-        .next()
-        .ok_or_else(|| TextureError::Invalid("KTX2 has no mip level".into()))?;
+    let level = reader.levels().next().ok_or_else(|| TextureError::Invalid("KTX2 has no mip level".into()))?;
     let payload: Vec<u8> = match header.supercompression_scheme {
         None => level.data.to_vec(),
         Some(ktx2::SupercompressionScheme::Zstandard) => {
@@ -72,20 +59,13 @@ fn decode_ktx2(bytes: &[u8], name: &str) -> Result<Texture, TextureError> {
             let mut src = level.data;
             let mut dec = ruzstd::decoding::StreamingDecoder::new(&mut src)
                 .map_err(|e| TextureError::Invalid(format!("KTX2 zstd: {e}")))?;
-            dec.read_to_end(&mut out)
-                .map_err(|e| TextureError::Invalid(format!("KTX2 zstd: {e}")))?;
+            dec.read_to_end(&mut out).map_err(|e| TextureError::Invalid(format!("KTX2 zstd: {e}")))?;
             out
         }
         Some(ktx2::SupercompressionScheme::BasisLZ) => {
-            return Err(TextureError::NeedsConversion(format!(
-                "{name}: KTX2 ETC1S (BasisLZ) texture"
-            )))
+            return Err(TextureError::NeedsConversion(format!("{name}: KTX2 ETC1S (BasisLZ) texture")))
         }
-        Some(other) => {
-            return Err(TextureError::NeedsConversion(format!(
-                "{name}: KTX2 supercompression {other:?}"
-            )))
-        }
+        Some(other) => return Err(TextureError::NeedsConversion(format!("{name}: KTX2 supercompression {other:?}"))),
     };
     let model = reader.basic_dfd().and_then(|d| d.color_model);
     match header.format {
@@ -98,58 +78,51 @@ fn decode_ktx2(bytes: &[u8], name: &str) -> Result<Texture, TextureError> {
                     payload.len()
                 )));
             }
-            Ok(Texture {
-                name: name.into(),
-                width: w,
-                height: h,
-                rgba8: payload[..need].to_vec(),
-            })
+            Ok(Texture { name: name.into(), width: w, height: h, rgba8: payload[..need].to_vec() })
         }
-        f => Err(TextureError::NeedsConversion(format!(
-            "{name}: KTX2 format {f:?} / colour model {model:?}"
-        ))),
+        f => Err(TextureError::NeedsConversion(format!("{name}: KTX2 format {f:?} / colour model {model:?}"))),
     }
 }
 
 fn transcode_uastc(payload: &[u8], w: u32, h: u32, name: &str) -> Result<Texture, TextureError> {
-    use basis_universal::{
-        DecodeFlags, LowLevelUastcTranscoder, SliceParametersUastc, TranscoderBlockFormat,
-    };
     let (bx, by) = (w.div_ceil(4), h.div_ceil(4));
-    if payload.len() < (bx * by * 16) as usize {
-        return Err(TextureError::Invalid(format!(
-            "{name}: UASTC payload of {} bytes, need {}",
-            payload.len(),
-            bx * by * 16
-        )));
+    let need_in = (bx * by * 16) as usize;
+    if payload.len() < need_in {
+        return Err(TextureError::Invalid(format!("{name}: UASTC payload of {} bytes, need {need_in}", payload.len())));
     }
-    let t = LowLevelUastcTranscoder::new();
-    let params = SliceParametersUastc {
-        num_blocks_x: bx,
-        num_blocks_y: by,
-        has_alpha: true,
-        original_width: w,
-        original_height: h,
+    // The safe wrapper of basis-universal 0.3 sizes its RGBA32 output buffer by blocks, not pixels,
+    // and overruns it; call the transcoder directly with a buffer of w·h·4 bytes.
+    basis_universal::transcoder_init();
+    let mut out = vec![0u8; (w * h * 4) as usize];
+    // SAFETY: `out` holds w·h RGBA32 pixels with a row pitch of w; the transcoder writes at most
+    // `min(4, w − 4·bx)` × `min(4, h − 4·by)` pixels per block and reads `need_in` input bytes.
+    let ok = unsafe {
+        let t = basis_universal_sys::low_level_uastc_transcoder_new();
+        let ok = basis_universal_sys::low_level_uastc_transcoder_transcode_slice(
+            t,
+            out.as_mut_ptr().cast(),
+            bx,
+            by,
+            payload.as_ptr(),
+            need_in as u32,
+            basis_universal_sys::basist_block_format_cRGBA32,
+            4,
+            false,
+            true,
+            w,
+            h,
+            w,
+            std::ptr::null_mut(),
+            h,
+            -1,
+            -1,
+            0,
+        );
+        basis_universal_sys::low_level_uastc_transcoder_delete(t);
+        ok
     };
-    let rgba = t
-        .transcode_slice(
-            &payload[..(bx * by * 16) as usize],
-            params,
-            DecodeFlags::HIGH_QUALITY,
-            TranscoderBlockFormat::RGBA32,
-        )
-        .map_err(|e| TextureError::Invalid(format!("{name}: UASTC transcode failed: {e:?}")))?;
-    let need = (w * h * 4) as usize;
-    if rgba.len() < need {
-        return Err(TextureError::Invalid(format!(
-            "{name}: UASTC transcode gave {} bytes",
-            rgba.len()
-        )));
+    if !ok {
+        return Err(TextureError::Invalid(format!("{name}: UASTC transcode failed")));
     }
-    Ok(Texture {
-        name: name.into(),
-        width: w,
-        height: h,
-        rgba8: rgba[..need].to_vec(),
-    })
+    Ok(Texture { name: name.into(), width: w, height: h, rgba8: out })
 }

@@ -30,30 +30,17 @@ pub struct AssetAttributes {
 impl AssetAttributes {
     /// Reads attributes from a merged config map; `file` is named in errors.
     pub fn from_map(map: &Map<String, Value>, file: &Path, handle: &str) -> Result<Self> {
-        let o = Obj {
-            map,
-            file,
-            path: "",
-        };
+        let o = Obj { map, file, path: "" };
         let render = o.str("render_asset")?.ok_or_else(|| {
-            InputError::new(
-                file,
-                "render_asset",
-                format!("a render asset for template `{handle}` (field is missing)"),
-            )
+            InputError::new(file, "render_asset", format!("a render asset for template `{handle}` (field is missing)"))
         })?;
         let render_asset = PathBuf::from(render);
         if !render_asset.exists() {
-            return Err(
-                InputError::new(file, "render_asset", "an existing asset file")
-                    .found(render_asset.display())
-                    .into(),
-            );
+            return Err(InputError::new(file, "render_asset", "an existing asset file")
+                .found(render_asset.display())
+                .into());
         }
-        let collision_asset = o
-            .str("collision_asset")?
-            .map(PathBuf::from)
-            .filter(|p| p.exists());
+        let collision_asset = o.str("collision_asset")?.map(PathBuf::from).filter(|p| p.exists());
         let up = o.vec3("up")?.unwrap_or(Vec3::Y);
         let front = o.vec3("front")?.unwrap_or(Vec3::NEG_Z);
         let reframe = reframe_rotation(up, front).map_err(|e| e.in_file(file))?;

@@ -10,13 +10,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Keys whose string values are asset paths relative to the config file that holds them.
-const ASSET_KEYS: &[&str] = &[
-    "render_asset",
-    "collision_asset",
-    "semantic_asset",
-    "nav_asset",
-    "semantic_descriptor_filename",
-];
+const ASSET_KEYS: &[&str] =
+    &["render_asset", "collision_asset", "semantic_asset", "nav_asset", "semantic_descriptor_filename"];
 
 /// One registered stage or object config: its handle, the file it came from, and merged attributes.
 #[derive(Debug, Clone)]
@@ -43,17 +38,11 @@ impl Registry {
     /// Resolves a `template_name`: exact handle, then exact relative handle, then the first handle
     /// (sorted) that contains it as a substring (habitat-sim's `getFullAttrNameFromStr`).
     pub fn lookup(&self, name: &str) -> Option<&RegisteredConfig> {
-        let name = name
-            .trim_end_matches(".object_config.json")
-            .trim_end_matches(".stage_config.json");
+        let name = name.trim_end_matches(".object_config.json").trim_end_matches(".stage_config.json");
         self.configs
             .iter()
             .find(|c| c.handle == name || c.rel_handle == name)
-            .or_else(|| {
-                self.configs
-                    .iter()
-                    .find(|c| c.rel_handle.ends_with(&format!("/{name}")))
-            })
+            .or_else(|| self.configs.iter().find(|c| c.rel_handle.ends_with(&format!("/{name}"))))
             .or_else(|| self.configs.iter().find(|c| c.rel_handle.contains(name)))
     }
 }
@@ -94,10 +83,7 @@ fn absolutize(attrs: &mut Map<String, Value>, base: &Path) {
         if let Some(Value::String(s)) = attrs.get(*key) {
             let p = base.join(s);
             if !Path::new(s).is_absolute() && (p.exists() || s.contains('.')) {
-                attrs.insert(
-                    (*key).to_string(),
-                    Value::String(p.to_string_lossy().into_owned()),
-                );
+                attrs.insert((*key).to_string(), Value::String(p.to_string_lossy().into_owned()));
             }
         }
     }
@@ -144,10 +130,7 @@ fn expand(dir: &Path, entry: &str, suffix: &str) -> Vec<PathBuf> {
 }
 
 fn rel(dir: &Path, p: &Path) -> String {
-    p.strip_prefix(dir)
-        .unwrap_or(p)
-        .to_string_lossy()
-        .replace('\\', "/")
+    p.strip_prefix(dir).unwrap_or(p).to_string_lossy().replace('\\', "/")
 }
 
 impl DatasetConfig {
@@ -174,19 +157,14 @@ impl DatasetConfig {
             }
             ds.scene_instances = Self::paths(sec, &dir, ".json", config_suffix("scene_instances"))?;
         }
-        if let Some(sec) = root.obj(
-            "semantic_scene_descriptor_instances",
-            "semantic_scene_descriptor_instances",
-        )? {
+        if let Some(sec) = root.obj("semantic_scene_descriptor_instances", "semantic_scene_descriptor_instances")? {
             for (k, v) in sec.map {
                 match (k.as_str(), v) {
                     ("paths" | "default_attributes", _) => {}
                     (_, Value::String(s)) => {
                         ds.semantic_descriptors.insert(k.clone(), dir.join(s));
                     }
-                    _ => {
-                        return Err(InputError::new(file, sec.field(k), "a file path string").into())
-                    }
+                    _ => return Err(InputError::new(file, sec.field(k), "a file path string").into()),
                 }
             }
             ds.semantic_files = Self::paths(sec, &dir, ".json", ".json")?;
@@ -201,9 +179,9 @@ impl DatasetConfig {
         };
         let field = format!("{}.paths[\"{ext}\"]", sec.path);
         for (i, e) in paths.list(ext)?.iter().enumerate() {
-            let s = e.as_str().ok_or_else(|| {
-                InputError::new(sec.file, format!("{field}[{i}]"), "a path or glob string")
-            })?;
+            let s = e
+                .as_str()
+                .ok_or_else(|| InputError::new(sec.file, format!("{field}[{i}]"), "a path or glob string"))?;
             out.extend(expand(dir, s, suffix));
         }
         Ok(out)
@@ -233,16 +211,9 @@ impl DatasetConfig {
         if kind == "stages" {
             // Bare GLBs registered as default-configured stages.
             for f in Self::paths(sec, dir, ".glb", ".glb")? {
-                let handle = f
-                    .file_stem()
-                    .unwrap_or_default()
-                    .to_string_lossy()
-                    .into_owned();
+                let handle = f.file_stem().unwrap_or_default().to_string_lossy().into_owned();
                 let mut attrs = defaults.clone();
-                attrs.insert(
-                    "render_asset".into(),
-                    Value::String(f.to_string_lossy().into_owned()),
-                );
+                attrs.insert("render_asset".into(), Value::String(f.to_string_lossy().into_owned()));
                 reg.configs.push(RegisteredConfig {
                     rel_handle: rel(dir, &f).trim_end_matches(".glb").to_string(),
                     handle,
@@ -255,24 +226,16 @@ impl DatasetConfig {
             let path = format!("{kind}.configs[{i}]");
             let c = c
                 .as_object()
-                .map(|map| Obj {
-                    map,
-                    file: root.file,
-                    path: &path,
-                })
+                .map(|map| Obj { map, file: root.file, path: &path })
                 .ok_or_else(|| InputError::new(root.file, &path, "an object"))?;
             let handle = c.req_str("template_handle")?.to_string();
             let mut own = match c.str("original_file")? {
                 Some(orig) => {
                     let of = dir.join(orig);
                     if !of.exists() {
-                        return Err(InputError::new(
-                            root.file,
-                            c.field("original_file"),
-                            "an existing config file",
-                        )
-                        .found(of.display())
-                        .into());
+                        return Err(InputError::new(root.file, c.field("original_file"), "an existing config file")
+                            .found(of.display())
+                            .into());
                     }
                     read_config(&of)?
                 }

@@ -18,24 +18,14 @@ pub struct Obj<'a> {
 
 /// Parses a JSON file's bytes, naming the file and line on failure.
 pub fn parse(bytes: &[u8], file: &Path) -> Result<Value, InputError> {
-    serde_json::from_slice(bytes).map_err(|e| {
-        InputError::new(
-            file,
-            format!("line {} column {}", e.line(), e.column()),
-            "valid JSON",
-        )
-        .found(e)
-    })
+    serde_json::from_slice(bytes)
+        .map_err(|e| InputError::new(file, format!("line {} column {}", e.line(), e.column()), "valid JSON").found(e))
 }
 
 /// The root object of a parsed file, or an error if the root is not an object.
 pub fn root<'a>(v: &'a Value, file: &'a Path) -> Result<Obj<'a>, InputError> {
     match v.as_object() {
-        Some(map) => Ok(Obj {
-            map,
-            file,
-            path: "",
-        }),
+        Some(map) => Ok(Obj { map, file, path: "" }),
         None => Err(InputError::new(file, "(root)", "a JSON object").found(kind(v))),
     }
 }
@@ -62,11 +52,7 @@ impl<'a> Obj<'a> {
     }
 
     fn err(&self, key: &str, expected: &str, found: &Value) -> InputError {
-        InputError::new(self.file, self.field(key), expected).found(format!(
-            "{} ({})",
-            kind(found),
-            truncate(found)
-        ))
+        InputError::new(self.file, self.field(key), expected).found(format!("{} ({})", kind(found), truncate(found)))
     }
 
     /// An optional string field.
@@ -80,13 +66,8 @@ impl<'a> Obj<'a> {
 
     /// A required string field.
     pub fn req_str(&self, key: &str) -> Result<&'a str, InputError> {
-        self.str(key)?.ok_or_else(|| {
-            InputError::new(
-                self.file,
-                self.field(key),
-                "a string (required field is missing)",
-            )
-        })
+        self.str(key)?
+            .ok_or_else(|| InputError::new(self.file, self.field(key), "a string (required field is missing)"))
     }
 
     /// An optional finite number.
@@ -146,11 +127,7 @@ impl<'a> Obj<'a> {
     pub fn obj(&self, key: &str, path: &'a str) -> Result<Option<Obj<'a>>, InputError> {
         match self.map.get(key) {
             None | Some(Value::Null) => Ok(None),
-            Some(Value::Object(map)) => Ok(Some(Obj {
-                map,
-                file: self.file,
-                path,
-            })),
+            Some(Value::Object(map)) => Ok(Some(Obj { map, file: self.file, path })),
             Some(v) => Err(self.err(key, "an object", v)),
         }
     }
@@ -168,10 +145,7 @@ impl<'a> Obj<'a> {
 fn truncate(v: &Value) -> String {
     let s = v.to_string();
     if s.len() > 60 {
-        format!(
-            "{}…",
-            &s[..s.char_indices().nth(57).map(|c| c.0).unwrap_or(s.len())]
-        )
+        format!("{}…", &s[..s.char_indices().nth(57).map(|c| c.0).unwrap_or(s.len())])
     } else {
         s
     }

@@ -34,7 +34,11 @@ pub fn load_scene_instance(file: &Path, dataset: Option<&Path>) -> Result<Scene>
     let ds_path = match dataset {
         Some(d) => d.to_path_buf(),
         None => DatasetConfig::find_for(file).ok_or_else(|| {
-            InputError::new(file, "(dataset)", "a *.scene_dataset_config.json in this or a parent directory (or pass --dataset FILE)")
+            InputError::new(
+                file,
+                "(dataset)",
+                "a *.scene_dataset_config.json in this or a parent directory (or pass --dataset FILE)",
+            )
         })?,
     };
     let ds = DatasetConfig::load(&ds_path)?;
@@ -64,10 +68,7 @@ fn lookup_attrs(
 
 /// Places a parsed scene instance using the dataset's configs.
 pub fn build_scene(ds: &DatasetConfig, si: &SceneInstance) -> Result<Scene> {
-    let mut scene = Scene {
-        source: si.file.clone(),
-        ..Default::default()
-    };
+    let mut scene = Scene { source: si.file.clone(), ..Default::default() };
     let stage_attrs = match &si.stage {
         Some(s) => Some((s, lookup_attrs(ds, si, &s.field, &s.template_name, true)?)),
         None => None,
@@ -117,17 +118,13 @@ pub fn build_scene(ds: &DatasetConfig, si: &SceneInstance) -> Result<Scene> {
         let scale = attrs.scale * o.scale;
         let local = Mat4::from_scale(scale) * Mat4::from_quat(attrs.reframe);
         let placed = match o.translation_origin {
-            TranslationOrigin::AssetLocal => {
-                Mat4::from_rotation_translation(o.rotation, o.translation) * local
-            }
+            TranslationOrigin::AssetLocal => Mat4::from_rotation_translation(o.rotation, o.translation) * local,
             TranslationOrigin::Com => {
                 let com = match attrs.com {
                     Some(c) => (local).transform_point3(c),
                     None => asset.bounds_after(&local).center(),
                 };
-                Mat4::from_rotation_translation(o.rotation, o.translation)
-                    * Mat4::from_translation(-com)
-                    * local
+                Mat4::from_rotation_translation(o.rotation, o.translation) * Mat4::from_translation(-com) * local
             }
         };
         let aabb = asset.bounds_after(&placed);
@@ -155,47 +152,31 @@ struct Meta {
 impl Meta {
     fn describe(&self, template: &str, semantic_id: u32) -> (String, String) {
         let row = self.csv.get(template);
-        let lex = (semantic_id != 0)
-            .then(|| self.lexicon.get(&semantic_id))
-            .flatten();
+        let lex = (semantic_id != 0).then(|| self.lexicon.get(&semantic_id)).flatten();
         let category = row
             .map(|r| r.main_category.clone())
             .filter(|c| !c.is_empty())
             .or_else(|| lex.cloned())
             .unwrap_or_else(|| "unknown".to_string());
-        let name = row
-            .map(|r| r.name.clone())
-            .filter(|n| !n.is_empty())
-            .unwrap_or_else(|| template.to_string());
+        let name = row.map(|r| r.name.clone()).filter(|n| !n.is_empty()).unwrap_or_else(|| template.to_string());
         (category, name)
     }
 }
 
 fn read_meta(ds: &DatasetConfig, si: &SceneInstance, scene: &mut Scene) -> Result<Meta> {
     let csv_path = ds.dir.join("semantics").join("objects.csv");
-    let csv = if csv_path.exists() {
-        semantics::read_objects_csv(&csv_path)?
-    } else {
-        HashMap::new()
-    };
+    let csv = if csv_path.exists() { semantics::read_objects_csv(&csv_path)? } else { HashMap::new() };
     let handle = si
         .semantic_scene_instance
         .clone()
-        .or_else(|| {
-            ds.scene_defaults
-                .get("semantic_scene_instance")
-                .and_then(|v| v.as_str())
-                .map(str::to_string)
-        })
+        .or_else(|| ds.scene_defaults.get("semantic_scene_instance").and_then(|v| v.as_str()).map(str::to_string))
         .map(|h| h.replace(CONFIG_NAME_TOKEN, &si.name));
     let mut files: Vec<PathBuf> = Vec::new();
     if let Some(h) = handle.filter(|h| !h.is_empty()) {
         if let Some(p) = ds.semantic_descriptors.get(&h) {
             files.push(p.clone());
-        } else if let Some(p) = ds
-            .semantic_files
-            .iter()
-            .find(|p| p.file_name().is_some_and(|n| n.to_string_lossy() == h))
+        } else if let Some(p) =
+            ds.semantic_files.iter().find(|p| p.file_name().is_some_and(|n| n.to_string_lossy() == h))
         {
             files.push(p.clone());
         } else if ds.dir.join(&h).is_file() {
@@ -215,12 +196,8 @@ fn read_meta(ds: &DatasetConfig, si: &SceneInstance, scene: &mut Scene) -> Resul
         if seen > 4 || !f.is_file() {
             if !f.is_file() {
                 return Err(SceneError::Input(
-                    InputError::new(
-                        &ds.file,
-                        "semantic_scene_descriptor_instances",
-                        "an existing semantic file",
-                    )
-                    .found(f.display()),
+                    InputError::new(&ds.file, "semantic_scene_descriptor_instances", "an existing semantic file")
+                        .found(f.display()),
                 ));
             }
             break;

@@ -72,31 +72,19 @@ fn instance(o: Obj<'_>, scene_origin: TranslationOrigin) -> Result<InstanceSpec>
     let uniform = o.f32("uniform_scale")?.unwrap_or(1.0);
     let scale = o.vec3("non_uniform_scale")?.unwrap_or(Vec3::ONE) * uniform;
     if scale.abs().min_element() < 1e-9 {
-        let f = if uniform.abs() < 1e-9 {
-            "uniform_scale"
-        } else {
-            "non_uniform_scale"
-        };
+        let f = if uniform.abs() < 1e-9 { "uniform_scale" } else { "non_uniform_scale" };
         return Err(InputError::new(o.file, o.field(f), "non-zero scale")
             .found(format!("{:?}", scale.to_array()))
             .into());
     }
-    let motion_type = match o
-        .str("motion_type")?
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
+    let motion_type = match o.str("motion_type")?.map(str::to_ascii_lowercase).as_deref() {
         None | Some("static") | Some("undefined") => MotionType::Static,
         Some("kinematic") => MotionType::Kinematic,
         Some("dynamic") => MotionType::Dynamic,
         Some(other) => {
-            return Err(InputError::new(
-                o.file,
-                o.field("motion_type"),
-                "\"static\", \"kinematic\" or \"dynamic\"",
-            )
-            .found(other)
-            .into())
+            return Err(InputError::new(o.file, o.field("motion_type"), "\"static\", \"kinematic\" or \"dynamic\"")
+                .found(other)
+                .into())
         }
     };
     Ok(InstanceSpec {
@@ -120,11 +108,7 @@ impl SceneInstance {
     pub fn parse(bytes: &[u8], file: &Path) -> Result<Self> {
         let v = json::parse(bytes, file)?;
         let root = json::root(&v, file)?;
-        let scene_origin = origin(
-            root.str("translation_origin")?,
-            &root,
-            TranslationOrigin::AssetLocal,
-        )?;
+        let scene_origin = origin(root.str("translation_origin")?, &root, TranslationOrigin::AssetLocal)?;
         let stage = match root.obj("stage_instance", "stage_instance")? {
             Some(s) => Some(instance(s, TranslationOrigin::AssetLocal)?),
             None => None,
@@ -132,24 +116,11 @@ impl SceneInstance {
         let mut objects = Vec::new();
         for (i, item) in root.list("object_instances")?.iter().enumerate() {
             let path = format!("object_instances[{i}]");
-            let map = item
-                .as_object()
-                .ok_or_else(|| InputError::new(file, &path, "an object"))?;
-            objects.push(instance(
-                Obj {
-                    map,
-                    file,
-                    path: &path,
-                },
-                scene_origin,
-            )?);
+            let map = item.as_object().ok_or_else(|| InputError::new(file, &path, "an object"))?;
+            objects.push(instance(Obj { map, file, path: &path }, scene_origin)?);
         }
-        let name = file
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .trim_end_matches(".scene_instance.json")
-            .to_string();
+        let name =
+            file.file_name().unwrap_or_default().to_string_lossy().trim_end_matches(".scene_instance.json").to_string();
         Ok(SceneInstance {
             file: file.into(),
             name,

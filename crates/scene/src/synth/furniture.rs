@@ -104,11 +104,7 @@ impl Kind {
 
     /// Lexicon class id (0 when the category is not one of the 28 classes).
     pub fn semantic_id(self) -> u32 {
-        LEXICON
-            .iter()
-            .position(|c| *c == self.category())
-            .map(|i| i as u32 + 1)
-            .unwrap_or(0)
+        LEXICON.iter().position(|c| *c == self.category()).map(|i| i as u32 + 1).unwrap_or(0)
     }
 
     /// WordNet synset key in HSSD's style.
@@ -147,13 +143,7 @@ impl Kind {
     pub fn is_small(self) -> bool {
         matches!(
             self,
-            Kind::AlarmClock
-                | Kind::Vase
-                | Kind::Bottle
-                | Kind::Bowl
-                | Kind::Book
-                | Kind::Drinkware
-                | Kind::Laptop
+            Kind::AlarmClock | Kind::Vase | Kind::Bottle | Kind::Bowl | Kind::Book | Kind::Drinkware | Kind::Laptop
         )
     }
 
@@ -179,12 +169,8 @@ const COLOURS: [(&str, [u8; 3]); 10] = [
     ("burnt orange", [200, 96, 32]),
     ("white", [240, 240, 240]),
 ];
-const WOODS: [(&str, [u8; 3]); 4] = [
-    ("oak", [176, 132, 84]),
-    ("walnut", [110, 72, 44]),
-    ("pine", [214, 180, 130]),
-    ("white-painted", [230, 230, 226]),
-];
+const WOODS: [(&str, [u8; 3]); 4] =
+    [("oak", [176, 132, 84]), ("walnut", [110, 72, 44]), ("pine", [214, 180, 130]), ("white-painted", [230, 230, 226])];
 
 fn linear(c: [u8; 3]) -> [f32; 4] {
     let f = |v: u8| {
@@ -241,60 +227,28 @@ pub fn build(kind: Kind, variant: u32) -> Template {
             &mut rng,
         )),
     };
-    let plain = |n: &str, c: [u8; 3]| GlbMaterial {
-        name: n.to_string(),
-        base_color: linear(c),
-        texture_png: None,
-    };
+    let plain = |n: &str, c: [u8; 3]| GlbMaterial { name: n.to_string(), base_color: linear(c), texture_png: None };
     let mut a = MeshBuilder::default();
     let mut b = MeshBuilder::default();
     let legs = |m: &mut MeshBuilder, w: f32, d: f32, h: f32, t: f32| {
         for (sx, sz) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
             let c = Vec3::new(sx * (w / 2.0 - t), 0.0, sz * (d / 2.0 - t));
-            m.aabox(
-                c - Vec3::new(t / 2.0, 0.0, t / 2.0),
-                c + Vec3::new(t / 2.0, h, t / 2.0),
-                1,
-            );
+            m.aabox(c - Vec3::new(t / 2.0, 0.0, t / 2.0), c + Vec3::new(t / 2.0, h, t / 2.0), 1);
         }
     };
     let (name, size, materials) = match kind {
         Kind::Table => {
-            let (w, d, h) = (
-                rng.range(0.9, 1.6),
-                rng.range(0.6, 0.9),
-                rng.range(0.42, 0.76),
-            );
-            a.aabox(
-                Vec3::new(-w / 2.0, h - 0.04, -d / 2.0),
-                Vec3::new(w / 2.0, h, d / 2.0),
-                1,
-            );
+            let (w, d, h) = (rng.range(0.9, 1.6), rng.range(0.6, 0.9), rng.range(0.42, 0.76));
+            a.aabox(Vec3::new(-w / 2.0, h - 0.04, -d / 2.0), Vec3::new(w / 2.0, h, d / 2.0), 1);
             legs(&mut a, w, d, h - 0.04, 0.05);
-            let shape = if h < 0.55 {
-                "low coffee table"
-            } else {
-                "dining table"
-            };
-            (
-                format!("Table: {wname} {shape} with square legs"),
-                Vec3::new(w, h, d),
-                vec![woodm],
-            )
+            let shape = if h < 0.55 { "low coffee table" } else { "dining table" };
+            (format!("Table: {wname} {shape} with square legs"), Vec3::new(w, h, d), vec![woodm])
         }
         Kind::Chair => {
             let (w, h) = (rng.range(0.42, 0.5), 0.45);
-            a.aabox(
-                Vec3::new(-w / 2.0, h - 0.05, -w / 2.0),
-                Vec3::new(w / 2.0, h, w / 2.0),
-                1,
-            );
+            a.aabox(Vec3::new(-w / 2.0, h - 0.05, -w / 2.0), Vec3::new(w / 2.0, h, w / 2.0), 1);
             legs(&mut a, w, w, h - 0.05, 0.04);
-            b.aabox(
-                Vec3::new(-w / 2.0, h, w / 2.0 - 0.05),
-                Vec3::new(w / 2.0, h + 0.45, w / 2.0),
-                1,
-            );
+            b.aabox(Vec3::new(-w / 2.0, h, w / 2.0 - 0.05), Vec3::new(w / 2.0, h + 0.45, w / 2.0), 1);
             (
                 format!("Chair: {wname} dining chair with a {cname} upholstered back"),
                 Vec3::new(w, h + 0.45, w),
@@ -305,22 +259,10 @@ pub fn build(kind: Kind, variant: u32) -> Template {
             let seats = 2 + rng.below(2) as u32;
             let w = 0.7 * seats as f32 + 0.4;
             let d = 0.9;
-            b.aabox(
-                Vec3::new(-w / 2.0, 0.1, -d / 2.0),
-                Vec3::new(w / 2.0, 0.42, d / 2.0),
-                1,
-            );
-            b.aabox(
-                Vec3::new(-w / 2.0, 0.42, d / 2.0 - 0.22),
-                Vec3::new(w / 2.0, 0.85, d / 2.0),
-                1,
-            );
+            b.aabox(Vec3::new(-w / 2.0, 0.1, -d / 2.0), Vec3::new(w / 2.0, 0.42, d / 2.0), 1);
+            b.aabox(Vec3::new(-w / 2.0, 0.42, d / 2.0 - 0.22), Vec3::new(w / 2.0, 0.85, d / 2.0), 1);
             for sx in [-1.0, 1.0] {
-                b.aabox(
-                    Vec3::new(sx * w / 2.0 - 0.1, 0.42, -d / 2.0),
-                    Vec3::new(sx * w / 2.0 + 0.1, 0.62, d / 2.0),
-                    1,
-                );
+                b.aabox(Vec3::new(sx * w / 2.0 - 0.1, 0.42, -d / 2.0), Vec3::new(sx * w / 2.0 + 0.1, 0.62, d / 2.0), 1);
             }
             legs(&mut a, w, d, 0.1, 0.05);
             let n = if seats == 2 { "two-seat" } else { "three-seat" };
@@ -333,60 +275,28 @@ pub fn build(kind: Kind, variant: u32) -> Template {
         Kind::Bed => {
             let w = if rng.f32() < 0.5 { 1.0 } else { 1.6 };
             let d = 2.05;
-            a.aabox(
-                Vec3::new(-w / 2.0, 0.0, -d / 2.0),
-                Vec3::new(w / 2.0, 0.3, d / 2.0),
-                1,
-            );
-            a.aabox(
-                Vec3::new(-w / 2.0, 0.0, d / 2.0 - 0.06),
-                Vec3::new(w / 2.0, 1.0, d / 2.0),
-                1,
-            );
+            a.aabox(Vec3::new(-w / 2.0, 0.0, -d / 2.0), Vec3::new(w / 2.0, 0.3, d / 2.0), 1);
+            a.aabox(Vec3::new(-w / 2.0, 0.0, d / 2.0 - 0.06), Vec3::new(w / 2.0, 1.0, d / 2.0), 1);
             b.aabox(
                 Vec3::new(-w / 2.0 + 0.03, 0.3, -d / 2.0 + 0.03),
                 Vec3::new(w / 2.0 - 0.03, 0.5, d / 2.0 - 0.06),
                 1,
             );
-            b.aabox(
-                Vec3::new(-w / 2.0 + 0.15, 0.5, d / 2.0 - 0.5),
-                Vec3::new(w / 2.0 - 0.15, 0.62, d / 2.0 - 0.1),
-                1,
-            );
+            b.aabox(Vec3::new(-w / 2.0 + 0.15, 0.5, d / 2.0 - 0.5), Vec3::new(w / 2.0 - 0.15, 0.62, d / 2.0 - 0.1), 1);
             let n = if w < 1.2 { "single" } else { "double" };
-            (
-                format!("Bed: {wname} {n} bed with a {cname} duvet"),
-                Vec3::new(w, 1.0, d),
-                vec![woodm, fabric],
-            )
+            (format!("Bed: {wname} {n} bed with a {cname} duvet"), Vec3::new(w, 1.0, d), vec![woodm, fabric])
         }
         Kind::Shelves => {
             let (w, h, d) = (rng.range(0.6, 1.2), rng.range(1.2, 1.9), 0.35);
             for sx in [-1.0, 1.0] {
-                a.aabox(
-                    Vec3::new(sx * w / 2.0 - 0.02, 0.0, -d / 2.0),
-                    Vec3::new(sx * w / 2.0 + 0.02, h, d / 2.0),
-                    1,
-                );
+                a.aabox(Vec3::new(sx * w / 2.0 - 0.02, 0.0, -d / 2.0), Vec3::new(sx * w / 2.0 + 0.02, h, d / 2.0), 1);
             }
             for k in 0..5 {
                 let y = k as f32 * (h - 0.02) / 4.0;
-                a.aabox(
-                    Vec3::new(-w / 2.0, y, -d / 2.0),
-                    Vec3::new(w / 2.0, y + 0.02, d / 2.0),
-                    1,
-                );
+                a.aabox(Vec3::new(-w / 2.0, y, -d / 2.0), Vec3::new(w / 2.0, y + 0.02, d / 2.0), 1);
             }
-            a.aabox(
-                Vec3::new(-w / 2.0, 0.0, d / 2.0 - 0.01),
-                Vec3::new(w / 2.0, h, d / 2.0),
-                1,
-            );
-            (
-                format!("Shelves: {wname} open bookshelf with five shelves"),
-                Vec3::new(w + 0.04, h, d),
-                vec![woodm],
-            )
+            a.aabox(Vec3::new(-w / 2.0, 0.0, d / 2.0 - 0.01), Vec3::new(w / 2.0, h, d / 2.0), 1);
+            (format!("Shelves: {wname} open bookshelf with five shelves"), Vec3::new(w + 0.04, h, d), vec![woodm])
         }
         Kind::PottedPlant => {
             let r = rng.range(0.15, 0.25);
@@ -397,13 +307,7 @@ pub fn build(kind: Kind, variant: u32) -> Template {
             let leaves = GlbMaterial {
                 name: "leaves".into(),
                 base_color: [1.0; 4],
-                texture_png: Some(textures::render(
-                    Pattern::Speckle,
-                    [40, 120, 40],
-                    [10, 60, 20],
-                    32,
-                    &mut rng,
-                )),
+                texture_png: Some(textures::render(Pattern::Speckle, [40, 120, 40], [10, 60, 20], 32, &mut rng)),
             };
             (
                 format!("Potted plant: leafy fern in a {cname} ceramic pot"),
@@ -424,35 +328,17 @@ pub fn build(kind: Kind, variant: u32) -> Template {
         }
         Kind::Rug => {
             let (w, d) = (rng.range(1.2, 2.0), rng.range(0.8, 1.4));
-            a.aabox(
-                Vec3::new(-w / 2.0, 0.0, -d / 2.0),
-                Vec3::new(w / 2.0, 0.01, d / 2.0),
-                1,
-            );
+            a.aabox(Vec3::new(-w / 2.0, 0.0, -d / 2.0), Vec3::new(w / 2.0, 0.01, d / 2.0), 1);
             let m = GlbMaterial {
                 name: "rug".into(),
                 base_color: [1.0; 4],
-                texture_png: Some(textures::render(
-                    Pattern::Stripes,
-                    colour,
-                    [230, 220, 200],
-                    32,
-                    &mut rng,
-                )),
+                texture_png: Some(textures::render(Pattern::Stripes, colour, [230, 220, 200], 32, &mut rng)),
             };
-            (
-                format!("Rug: {cname} and cream striped flat-weave rug"),
-                Vec3::new(w, 0.01, d),
-                vec![m],
-            )
+            (format!("Rug: {cname} and cream striped flat-weave rug"), Vec3::new(w, 0.01, d), vec![m])
         }
         Kind::ChestOfDrawers => {
             let (w, h, d) = (rng.range(0.7, 1.1), rng.range(0.7, 0.95), 0.45);
-            a.aabox(
-                Vec3::new(-w / 2.0, 0.0, -d / 2.0 + 0.02),
-                Vec3::new(w / 2.0, h, d / 2.0),
-                1,
-            );
+            a.aabox(Vec3::new(-w / 2.0, 0.0, -d / 2.0 + 0.02), Vec3::new(w / 2.0, h, d / 2.0), 1);
             for k in 0..3 {
                 let y0 = 0.05 + k as f32 * (h - 0.1) / 3.0;
                 b.aabox(
@@ -469,11 +355,7 @@ pub fn build(kind: Kind, variant: u32) -> Template {
         }
         Kind::Fridge => {
             let (w, h, d) = (0.7, rng.range(1.7, 1.9), 0.7);
-            a.aabox(
-                Vec3::new(-w / 2.0, 0.0, -d / 2.0),
-                Vec3::new(w / 2.0, h, d / 2.0),
-                1,
-            );
+            a.aabox(Vec3::new(-w / 2.0, 0.0, -d / 2.0), Vec3::new(w / 2.0, h, d / 2.0), 1);
             b.aabox(
                 Vec3::new(w / 2.0 - 0.1, h * 0.5, -d / 2.0 - 0.04),
                 Vec3::new(w / 2.0 - 0.07, h * 0.8, -d / 2.0),
@@ -490,12 +372,7 @@ pub fn build(kind: Kind, variant: u32) -> Template {
             a.cylinder(Vec3::new(0.0, 0.0, 0.0), r, r, 0.05, 16);
             a.aabox(Vec3::new(-r, 0.0, -0.03), Vec3::new(r, 2.0 * r, 0.03), 1);
             for sx in [-1.0, 1.0] {
-                b.sphere(
-                    Vec3::new(sx * r * 0.6, 2.0 * r + 0.02, 0.0),
-                    Vec3::splat(0.03),
-                    4,
-                    8,
-                );
+                b.sphere(Vec3::new(sx * r * 0.6, 2.0 * r + 0.02, 0.0), Vec3::splat(0.03), 4, 8);
             }
             (
                 format!("Alarm clock: {cname} twin-bell mechanical alarm clock"),
@@ -506,11 +383,7 @@ pub fn build(kind: Kind, variant: u32) -> Template {
         Kind::Vase => {
             let h = rng.range(0.2, 0.4);
             a.cylinder(Vec3::ZERO, 0.06, 0.09, h, 16);
-            (
-                format!("Vase: tall {cname} glazed ceramic vase"),
-                Vec3::new(0.18, h, 0.18),
-                vec![plain("glaze", colour)],
-            )
+            (format!("Vase: tall {cname} glazed ceramic vase"), Vec3::new(0.18, h, 0.18), vec![plain("glaze", colour)])
         }
         Kind::Bottle => {
             a.cylinder(Vec3::ZERO, 0.04, 0.04, 0.2, 12);
@@ -531,19 +404,11 @@ pub fn build(kind: Kind, variant: u32) -> Template {
         }
         Kind::Book => {
             a.aabox(Vec3::new(-0.1, 0.0, -0.14), Vec3::new(0.1, 0.04, 0.14), 1);
-            (
-                format!("Book: {cname} hardcover atlas"),
-                Vec3::new(0.2, 0.04, 0.28),
-                vec![plain("cover", colour)],
-            )
+            (format!("Book: {cname} hardcover atlas"), Vec3::new(0.2, 0.04, 0.28), vec![plain("cover", colour)])
         }
         Kind::Drinkware => {
             a.cylinder(Vec3::ZERO, 0.045, 0.045, 0.1, 16);
-            b.aabox(
-                Vec3::new(0.045, 0.02, -0.01),
-                Vec3::new(0.075, 0.08, 0.01),
-                1,
-            );
+            b.aabox(Vec3::new(0.045, 0.02, -0.01), Vec3::new(0.075, 0.08, 0.01), 1);
             (
                 format!("Drinkware: {cname} enamel camping mug"),
                 Vec3::new(0.12, 0.1, 0.09),
@@ -565,12 +430,5 @@ pub fn build(kind: Kind, variant: u32) -> Template {
     if !b.indices.is_empty() {
         parts.push((b, 1.min(nmat - 1)));
     }
-    Template {
-        kind,
-        variant,
-        name,
-        size,
-        parts,
-        materials,
-    }
+    Template { kind, variant, name, size, parts, materials }
 }

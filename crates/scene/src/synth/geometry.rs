@@ -39,8 +39,7 @@ impl MeshBuilder {
         for j in 0..k {
             for i in 0..k {
                 let a = base + j * row + i;
-                self.indices
-                    .extend_from_slice(&[a, a + 1, a + row + 1, a, a + row + 1, a + row]);
+                self.indices.extend_from_slice(&[a, a + 1, a + row + 1, a, a + row + 1, a + row]);
             }
         }
     }
@@ -90,16 +89,12 @@ impl MeshBuilder {
             for (r, y, t) in [(r_bottom, 0.0, 0.0), (r_top, height, 1.0)] {
                 self.positions.push(base + dir * r + Vec3::Y * y);
                 self.normals.push(n);
-                self.uvs.push(Vec2::new(
-                    i as f32 / s as f32 * std::f32::consts::TAU * r_bottom.max(r_top),
-                    t * height,
-                ));
+                self.uvs.push(Vec2::new(i as f32 / s as f32 * std::f32::consts::TAU * r_bottom.max(r_top), t * height));
             }
         }
         for i in 0..s {
             let a = b0 + i * 2;
-            self.indices
-                .extend_from_slice(&[a, a + 2, a + 3, a, a + 3, a + 1]);
+            self.indices.extend_from_slice(&[a, a + 2, a + 3, a, a + 3, a + 1]);
         }
         for (y, r, up) in [(0.0, r_bottom, false), (height, r_top, true)] {
             if r <= 0.0 {
@@ -139,18 +134,14 @@ impl MeshBuilder {
                 let unit = Vec3::new(phi.sin() * th.cos(), phi.cos(), -phi.sin() * th.sin());
                 self.positions.push(c + unit * radii);
                 self.normals.push((unit / radii).normalize());
-                self.uvs.push(Vec2::new(
-                    i as f32 / segments as f32,
-                    j as f32 / rings as f32,
-                ));
+                self.uvs.push(Vec2::new(i as f32 / segments as f32, j as f32 / rings as f32));
             }
         }
         let row = segments + 1;
         for j in 0..rings {
             for i in 0..segments {
                 let a = b0 + j * row + i;
-                self.indices
-                    .extend_from_slice(&[a, a + row, a + row + 1, a, a + row + 1, a + 1]);
+                self.indices.extend_from_slice(&[a, a + row, a + row + 1, a, a + row + 1, a + 1]);
             }
         }
     }
@@ -186,11 +177,7 @@ mod tests {
             }
             let axis = Vec3::new(0.0, (a.y + b.y + d.y) / 3.0, 0.0);
             let mid = (a + b + d) / 3.0;
-            let out = if (mid - axis).length() < 1e-4 {
-                Vec3::Y * (mid.y - 0.5).signum()
-            } else {
-                mid - axis
-            };
+            let out = if (mid - axis).length() < 1e-4 { Vec3::Y * (mid.y - 0.5).signum() } else { mid - axis };
             assert!(n.dot(out) > -1e-6);
         }
     }

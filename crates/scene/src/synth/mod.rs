@@ -50,12 +50,7 @@ pub struct GenOptions {
 
 impl Default for GenOptions {
     fn default() -> Self {
-        Self {
-            seed: 0,
-            rooms: 4,
-            floors: 1,
-            detail: 1,
-        }
+        Self { seed: 0, rooms: 4, floors: 1, detail: 1 }
     }
 }
 
@@ -87,18 +82,20 @@ struct Room {
 /// A wall opening: interval along the wall and vertical range.
 type Hole = (f32, f32, f32, f32);
 
-/// Adds a wall on the plane `axis_coord` (x = c when `along_z`, else z = c) from `a` to `b`, for `y ∈ [y0, y1]`, minus `holes`.
-fn wall(
-    m: &mut MeshBuilder,
+/// A wall: the plane `x = at` (`along_z`) or `z = at`, from `from` to `to` along it, for `y ∈ [y0, y1]`.
+#[derive(Clone, Copy)]
+struct Wall {
     along_z: bool,
-    c: f32,
-    a: f32,
-    b: f32,
+    at: f32,
+    from: f32,
+    to: f32,
     y0: f32,
     y1: f32,
-    holes: &[Hole],
-    k: u32,
-) {
+}
+
+/// Adds `w` minus `holes` as boxes.
+fn wall(m: &mut MeshBuilder, w: Wall, holes: &[Hole], k: u32) {
+    let Wall { along_z, at: c, from: a, to: b, y0, y1 } = w;
     let mut cuts = vec![a, b];
     for h in holes {
         cuts.push(h.0.clamp(a, b));
@@ -122,15 +119,9 @@ fn wall(
         }
         for (lo, hi) in spans {
             let (min, max) = if along_z {
-                (
-                    Vec3::new(c - WALL / 2.0, lo, s0),
-                    Vec3::new(c + WALL / 2.0, hi, s1),
-                )
+                (Vec3::new(c - WALL / 2.0, lo, s0), Vec3::new(c + WALL / 2.0, hi, s1))
             } else {
-                (
-                    Vec3::new(s0, lo, c - WALL / 2.0),
-                    Vec3::new(s1, hi, c + WALL / 2.0),
-                )
+                (Vec3::new(s0, lo, c - WALL / 2.0), Vec3::new(s1, hi, c + WALL / 2.0))
             };
             m.aabox(min, max, k);
         }
@@ -178,16 +169,7 @@ fn layout(opts: &GenOptions, rng: &mut Rng) -> (Vec<Room>, Stage, Vec<[f32; 5]>,
         .collect();
     let (w_total, d_total) = (xs[cols], zs[rows]);
     let occupied = |c: usize, r: usize| r * cols + c < n;
-    let labels = [
-        "living room",
-        "kitchen",
-        "bedroom",
-        "study",
-        "bedroom",
-        "dining room",
-        "office",
-        "bedroom",
-    ];
+    let labels = ["living room", "kitchen", "bedroom", "study", "bedroom", "dining room", "office", "bedroom"];
     let k = opts.detail.max(1);
     let mut st = Stage {
         floor: MeshBuilder::default(),
@@ -214,11 +196,7 @@ fn layout(opts: &GenOptions, rng: &mut Rng) -> (Vec<Room>, Stage, Vec<[f32; 5]>,
                     label: labels[(r * cols + c + level as usize * 3) % labels.len()],
                 };
                 rooms.push(room);
-                st.floor.aabox(
-                    Vec3::new(room.x0, y - 0.1, room.z0),
-                    Vec3::new(room.x1, y, room.z1),
-                    k,
-                );
+                st.floor.aabox(Vec3::new(room.x0, y - 0.1, room.z0), Vec3::new(room.x1, y, room.z1), k);
                 st.ceiling.aabox(
                     Vec3::new(room.x0, y + CEILING, room.z0),
                     Vec3::new(room.x1, y + STOREY - 0.001, room.z1),
@@ -228,62 +206,35 @@ fn layout(opts: &GenOptions, rng: &mut Rng) -> (Vec<Room>, Stage, Vec<[f32; 5]>,
                 let east_inner = c + 1 < cols && occupied(c + 1, r);
                 let holes = if east_inner {
                     let (a, b) = door_at(rng, room.z0, room.z1);
-                    keepout.push([
-                        room.x1 - 1.0,
-                        a - 0.15,
-                        room.x1 + 1.0,
-                        b + 0.15,
-                        level as f32,
-                    ]);
+                    keepout.push([room.x1 - 1.0, a - 0.15, room.x1 + 1.0, b + 0.15, level as f32]);
                     vec![(a, b, y, y + DOOR.1)]
                 } else {
                     vec![]
                 };
                 wall(
                     &mut st.walls,
-                    true,
-                    room.x1,
-                    room.z0,
-                    room.z1,
-                    y,
-                    y + CEILING,
+                    Wall { along_z: true, at: room.x1, from: room.z0, to: room.z1, y0: y, y1: y + CEILING },
                     &holes,
                     k,
                 );
                 let south_inner = r + 1 < rows && occupied(c, r + 1);
                 let holes = if south_inner {
                     let (a, b) = door_at(rng, room.x0, room.x1);
-                    keepout.push([
-                        a - 0.15,
-                        room.z1 - 1.0,
-                        b + 0.15,
-                        room.z1 + 1.0,
-                        level as f32,
-                    ]);
+                    keepout.push([a - 0.15, room.z1 - 1.0, b + 0.15, room.z1 + 1.0, level as f32]);
                     vec![(a, b, y, y + DOOR.1)]
                 } else {
                     vec![]
                 };
                 wall(
                     &mut st.walls,
-                    false,
-                    room.z1,
-                    room.x0,
-                    room.x1,
-                    y,
-                    y + CEILING,
+                    Wall { along_z: false, at: room.z1, from: room.x0, to: room.x1, y0: y, y1: y + CEILING },
                     &holes,
                     k,
                 );
                 if c == 0 {
                     wall(
                         &mut st.walls,
-                        true,
-                        0.0,
-                        room.z0,
-                        room.z1,
-                        y,
-                        y + CEILING,
+                        Wall { along_z: true, at: 0.0, from: room.z0, to: room.z1, y0: y, y1: y + CEILING },
                         &[],
                         k,
                     );
@@ -301,12 +252,7 @@ fn layout(opts: &GenOptions, rng: &mut Rng) -> (Vec<Room>, Stage, Vec<[f32; 5]>,
                     }
                     wall(
                         &mut st.walls,
-                        false,
-                        0.0,
-                        room.x0,
-                        room.x1,
-                        y,
-                        y + CEILING,
+                        Wall { along_z: false, at: 0.0, from: room.x0, to: room.x1, y0: y, y1: y + CEILING },
                         &holes,
                         k,
                     );
@@ -318,13 +264,8 @@ fn layout(opts: &GenOptions, rng: &mut Rng) -> (Vec<Room>, Stage, Vec<[f32; 5]>,
         // Ramp corridor along the north side: bottom landing, ramp, top landing.
         let (z0, z1) = (-1.7, 0.0);
         let landing = 1.3;
-        st.floor
-            .aabox(Vec3::new(0.0, -0.1, z0), Vec3::new(w_total, 0.0, z1), k);
-        st.floor.aabox(
-            Vec3::new(w_total - landing, STOREY - 0.2, z0),
-            Vec3::new(w_total, STOREY, z1),
-            k,
-        );
+        st.floor.aabox(Vec3::new(0.0, -0.1, z0), Vec3::new(w_total, 0.0, z1), k);
+        st.floor.aabox(Vec3::new(w_total - landing, STOREY - 0.2, z0), Vec3::new(w_total, STOREY, z1), k);
         let run = w_total - 2.0 * landing;
         let angle = (STOREY / run).atan();
         let len = (run * run + STOREY * STOREY).sqrt();
@@ -337,54 +278,20 @@ fn layout(opts: &GenOptions, rng: &mut Rng) -> (Vec<Room>, Stage, Vec<[f32; 5]>,
         );
         wall(
             &mut st.walls,
-            false,
-            z0,
-            0.0,
-            w_total,
-            0.0,
-            2.0 * STOREY - 0.2,
+            Wall { along_z: false, at: z0, from: 0.0, to: w_total, y0: 0.0, y1: 2.0 * STOREY - 0.2 },
             &[],
             k,
         );
+        wall(&mut st.walls, Wall { along_z: true, at: 0.0, from: z0, to: z1, y0: 0.0, y1: 2.0 * STOREY - 0.2 }, &[], k);
         wall(
             &mut st.walls,
-            true,
-            0.0,
-            z0,
-            z1,
-            0.0,
-            2.0 * STOREY - 0.2,
+            Wall { along_z: true, at: w_total, from: z0, to: z1, y0: 0.0, y1: 2.0 * STOREY - 0.2 },
             &[],
             k,
         );
-        wall(
-            &mut st.walls,
-            true,
-            w_total,
-            z0,
-            z1,
-            0.0,
-            2.0 * STOREY - 0.2,
-            &[],
-            k,
-        );
-        st.ceiling.aabox(
-            Vec3::new(0.0, 2.0 * STOREY - 0.2, z0),
-            Vec3::new(w_total, 2.0 * STOREY - 0.1, z1),
-            k,
-        );
+        st.ceiling.aabox(Vec3::new(0.0, 2.0 * STOREY - 0.2, z0), Vec3::new(w_total, 2.0 * STOREY - 0.1, z1), k);
         // The gap between storeys above the corridor's inner wall.
-        wall(
-            &mut st.walls,
-            false,
-            z1,
-            0.0,
-            w_total,
-            CEILING,
-            STOREY,
-            &[],
-            k,
-        );
+        wall(&mut st.walls, Wall { along_z: false, at: z1, from: 0.0, to: w_total, y0: CEILING, y1: STOREY }, &[], k);
     }
     (rooms, st, keepout, w_total, d_total)
 }
@@ -402,11 +309,7 @@ fn overlaps(a: &[f32; 5], b: &[f32; 5]) -> bool {
 
 /// Template id: 40 hex characters (HSSD object ids are SHA-1-like), stable for kind + variant.
 fn template_id(kind: Kind, variant: u32) -> String {
-    let mut h: [u64; 3] = [
-        0xcbf2_9ce4_8422_2325,
-        0x8422_2325_cbf2_9ce4,
-        0x1234_5678_9abc_def0,
-    ];
+    let mut h: [u64; 3] = [0xcbf2_9ce4_8422_2325, 0x8422_2325_cbf2_9ce4, 0x1234_5678_9abc_def0];
     for (i, hh) in h.iter_mut().enumerate() {
         for b in format!("{}#{variant}#{i}", kind.category()).bytes() {
             *hh = (*hh ^ b as u64).wrapping_mul(0x0100_0000_01b3);
@@ -422,43 +325,13 @@ fn furnish(rooms: &[Room], keepout: &[[f32; 5]], rng: &mut Rng) -> Vec<Placed> {
     for room in rooms {
         let y = room.level as f32 * STOREY;
         let kinds: Vec<Kind> = match room.label {
-            "living room" => vec![
-                Kind::Couch,
-                Kind::Table,
-                Kind::Shelves,
-                Kind::PottedPlant,
-                Kind::TableLamp,
-                Kind::Rug,
-            ],
-            "kitchen" => vec![
-                Kind::Fridge,
-                Kind::Table,
-                Kind::Chair,
-                Kind::Chair,
-                Kind::Shelves,
-                Kind::PottedPlant,
-            ],
-            "bedroom" => vec![
-                Kind::Bed,
-                Kind::ChestOfDrawers,
-                Kind::TableLamp,
-                Kind::Rug,
-                Kind::PottedPlant,
-            ],
-            "dining room" => vec![
-                Kind::Table,
-                Kind::Chair,
-                Kind::Chair,
-                Kind::Shelves,
-                Kind::Rug,
-            ],
-            _ => vec![
-                Kind::Table,
-                Kind::Chair,
-                Kind::Shelves,
-                Kind::TableLamp,
-                Kind::PottedPlant,
-            ],
+            "living room" => {
+                vec![Kind::Couch, Kind::Table, Kind::Shelves, Kind::PottedPlant, Kind::TableLamp, Kind::Rug]
+            }
+            "kitchen" => vec![Kind::Fridge, Kind::Table, Kind::Chair, Kind::Chair, Kind::Shelves, Kind::PottedPlant],
+            "bedroom" => vec![Kind::Bed, Kind::ChestOfDrawers, Kind::TableLamp, Kind::Rug, Kind::PottedPlant],
+            "dining room" => vec![Kind::Table, Kind::Chair, Kind::Chair, Kind::Shelves, Kind::Rug],
+            _ => vec![Kind::Table, Kind::Chair, Kind::Shelves, Kind::TableLamp, Kind::PottedPlant],
         };
         let mut surfaces: Vec<(Vec3, Vec3, f32)> = Vec::new(); // (centre, half extents xz, yaw)
         for kind in kinds {
@@ -481,10 +354,7 @@ fn furnish(rooms: &[Room], keepout: &[[f32; 5]], rng: &mut Rng) -> Vec<Placed> {
                     let side = rng.below(4);
                     let gap = WALL / 2.0 + 0.02;
                     let along = |lo: f32, hi: f32, half: f32, r: &mut Rng| {
-                        r.range(
-                            lo + half + gap,
-                            (hi - half - gap).max(lo + half + gap + 1e-3),
-                        )
+                        r.range(lo + half + gap, (hi - half - gap).max(lo + half + gap + 1e-3))
                     };
                     match side {
                         0 => (
@@ -517,23 +387,10 @@ fn furnish(rooms: &[Room], keepout: &[[f32; 5]], rng: &mut Rng) -> Vec<Placed> {
                         ),
                     }
                 };
-                let rect = [
-                    cx - hx - margin,
-                    cz - hz - margin,
-                    cx + hx + margin,
-                    cz + hz + margin,
-                    room.level as f32,
-                ];
-                let inside = rect[0] >= room.x0
-                    && rect[2] <= room.x1
-                    && rect[1] >= room.z0
-                    && rect[3] <= room.z1;
+                let rect = [cx - hx - margin, cz - hz - margin, cx + hx + margin, cz + hz + margin, room.level as f32];
+                let inside = rect[0] >= room.x0 && rect[2] <= room.x1 && rect[1] >= room.z0 && rect[3] <= room.z1;
                 // Rugs are flat: they block nothing and only avoid other rugs.
-                let clash = if kind == Kind::Rug {
-                    false
-                } else {
-                    taken.iter().any(|t| overlaps(t, &rect))
-                };
+                let clash = if kind == Kind::Rug { false } else { taken.iter().any(|t| overlaps(t, &rect)) };
                 if !inside || clash {
                     continue;
                 }
@@ -554,30 +411,16 @@ fn furnish(rooms: &[Room], keepout: &[[f32; 5]], rng: &mut Rng) -> Vec<Placed> {
             }
         }
         // Small long-tail objects on surfaces.
-        let smalls = [
-            Kind::AlarmClock,
-            Kind::Vase,
-            Kind::Bottle,
-            Kind::Bowl,
-            Kind::Book,
-            Kind::Drinkware,
-            Kind::Laptop,
-        ];
+        let smalls =
+            [Kind::AlarmClock, Kind::Vase, Kind::Bottle, Kind::Bowl, Kind::Book, Kind::Drinkware, Kind::Laptop];
         for (c, half, yaw) in surfaces {
             let count = 1 + rng.below(2);
             for _ in 0..count {
                 let kind = *rng.pick(&smalls);
                 let variant = rng.below(3) as u32;
                 let t = furniture::build(kind, variant);
-                let (mx, mz) = (
-                    (half.x - t.size.x / 2.0 - 0.03).max(0.0),
-                    (half.z - t.size.z / 2.0 - 0.03).max(0.0),
-                );
-                let p = Vec3::new(
-                    c.x + rng.range(-mx, mx + 1e-4),
-                    c.y,
-                    c.z + rng.range(-mz, mz + 1e-4),
-                );
+                let (mx, mz) = ((half.x - t.size.x / 2.0 - 0.03).max(0.0), (half.z - t.size.z / 2.0 - 0.03).max(0.0));
+                let p = Vec3::new(c.x + rng.range(-mx, mx + 1e-4), c.y, c.z + rng.range(-mz, mz + 1e-4));
                 placed.push(Placed {
                     id: template_id(kind, variant),
                     template: t,
@@ -607,14 +450,10 @@ fn csv_field(s: &str) -> String {
 /// Generates one scene into `out` (a dataset folder; other scenes already there are kept).
 pub fn generate(opts: &GenOptions, out: &Path) -> Result<GenReport> {
     if !(1..=2).contains(&opts.floors) {
-        return Err(InputError::new("", "--floors", "1 or 2")
-            .found(opts.floors)
-            .into());
+        return Err(InputError::new("", "--floors", "1 or 2").found(opts.floors).into());
     }
     if !(1..=16).contains(&opts.rooms) {
-        return Err(InputError::new("", "--rooms", "1 to 16 rooms")
-            .found(opts.rooms)
-            .into());
+        return Err(InputError::new("", "--rooms", "1 to 16 rooms").found(opts.rooms).into());
     }
     let mut rng = Rng::stream(opts.seed, "layout");
     let scene = format!("synth_{}", opts.seed);
@@ -628,63 +467,29 @@ pub fn generate(opts: &GenOptions, out: &Path) -> Result<GenReport> {
         GlbMaterial {
             name: "floor planks".into(),
             base_color: [1.0; 4],
-            texture_png: Some(textures::render(
-                Pattern::Planks,
-                [168, 120, 72],
-                [96, 64, 36],
-                64,
-                &mut trng,
-            )),
+            texture_png: Some(textures::render(Pattern::Planks, [168, 120, 72], [96, 64, 36], 64, &mut trng)),
         },
         GlbMaterial {
             name: "wall plaster".into(),
             base_color: [1.0; 4],
-            texture_png: Some(textures::render(
-                Pattern::Speckle,
-                [226, 220, 206],
-                [196, 188, 170],
-                64,
-                &mut trng,
-            )),
+            texture_png: Some(textures::render(Pattern::Speckle, [226, 220, 206], [196, 188, 170], 64, &mut trng)),
         },
-        GlbMaterial {
-            name: "ceiling".into(),
-            base_color: [0.9, 0.9, 0.9, 1.0],
-            texture_png: None,
-        },
+        GlbMaterial { name: "ceiling".into(), base_color: [0.9, 0.9, 0.9, 1.0], texture_png: None },
         GlbMaterial {
             name: "ramp concrete".into(),
             base_color: [1.0; 4],
-            texture_png: Some(textures::render(
-                Pattern::Checker,
-                [150, 150, 150],
-                [120, 120, 120],
-                64,
-                &mut trng,
-            )),
+            texture_png: Some(textures::render(Pattern::Checker, [150, 150, 150], [120, 120, 120], 64, &mut trng)),
         },
     ];
     let stage_tris = stage.floor.triangle_count()
         + stage.walls.triangle_count()
         + stage.ceiling.triangle_count()
         + stage.ramp.triangle_count();
-    let stage_glb = write_glb(
-        &scene,
-        &[
-            (stage.floor, 0),
-            (stage.walls, 1),
-            (stage.ceiling, 2),
-            (stage.ramp, 3),
-        ],
-        &stage_mats,
-    );
+    let stage_glb =
+        write_glb(&scene, &[(stage.floor, 0), (stage.walls, 1), (stage.ceiling, 2), (stage.ramp, 3)], &stage_mats);
     write_atomic(&out.join("stages").join(format!("{scene}.glb")), &stage_glb)?;
     let stage_cfg = json!({"render_asset": format!("{scene}.glb"), "up": [0, 1, 0], "front": [0, 0, -1], "margin": 0.01, "friction_coefficient": 0.8, "restitution_coefficient": 0.0});
-    write_atomic(
-        &out.join("stages")
-            .join(format!("{scene}.stage_config.json")),
-        &pretty(&stage_cfg),
-    )?;
+    write_atomic(&out.join("stages").join(format!("{scene}.stage_config.json")), &pretty(&stage_cfg))?;
 
     // Object templates.
     let mut csv_rows: BTreeMap<String, String> = BTreeMap::new();
@@ -710,22 +515,12 @@ pub fn generate(opts: &GenOptions, out: &Path) -> Result<GenReport> {
             if sid != 0 {
                 cfg["semantic_id"] = json!(sid);
             }
-            write_atomic(
-                &dir.join(format!("{}.object_config.json", p.id)),
-                &pretty(&cfg),
-            )?;
+            write_atomic(&dir.join(format!("{}.object_config.json", p.id)), &pretty(&cfg))?;
             let k = p.template.kind;
             csv_rows.insert(
                 p.id.clone(),
-                [
-                    p.id.as_str(),
-                    &csv_field(&p.template.name),
-                    k.synset(),
-                    k.synset(),
-                    k.category(),
-                    k.super_category(),
-                ]
-                .join(","),
+                [p.id.as_str(), &csv_field(&p.template.name), k.synset(), k.synset(), k.category(), k.super_category()]
+                    .join(","),
             );
         }
         let q = Quat::from_rotation_y(p.yaw);
@@ -737,8 +532,7 @@ pub fn generate(opts: &GenOptions, out: &Path) -> Result<GenReport> {
             "motion_type": "STATIC",
         }));
     }
-    let mut csv =
-        String::from("id,name,wnsynsetkey,main_wnsynsetkey,main_category,super_category\n");
+    let mut csv = String::from("id,name,wnsynsetkey,main_wnsynsetkey,main_category,super_category\n");
     for line in csv_rows.values() {
         csv.push_str(line);
         csv.push('\n');
@@ -746,16 +540,8 @@ pub fn generate(opts: &GenOptions, out: &Path) -> Result<GenReport> {
     write_atomic(&csv_path, csv.as_bytes())?;
 
     let mut classes = vec![json!({"name": "unknown", "id": 0})];
-    classes.extend(
-        furniture::LEXICON
-            .iter()
-            .enumerate()
-            .map(|(i, n)| json!({"name": n, "id": i + 1})),
-    );
-    write_atomic(
-        &out.join("semantics").join("modnav_semantic_lexicon.json"),
-        &pretty(&json!({"classes": classes})),
-    )?;
+    classes.extend(furniture::LEXICON.iter().enumerate().map(|(i, n)| json!({"name": n, "id": i + 1})));
+    write_atomic(&out.join("semantics").join("modnav_semantic_lexicon.json"), &pretty(&json!({"classes": classes})))?;
     let regions: Vec<Value> = rooms
         .iter()
         .enumerate()
@@ -766,9 +552,7 @@ pub fn generate(opts: &GenOptions, out: &Path) -> Result<GenReport> {
         })
         .collect();
     write_atomic(
-        &out.join("semantics")
-            .join("scenes")
-            .join(format!("{scene}.semantic_config.json")),
+        &out.join("semantics").join("scenes").join(format!("{scene}.semantic_config.json")),
         &pretty(
             &json!({"semantic_descriptor_filename": "../modnav_semantic_lexicon.json", "region_annotations": regions}),
         ),
@@ -779,9 +563,7 @@ pub fn generate(opts: &GenOptions, out: &Path) -> Result<GenReport> {
         "object_instances": instances,
         "default_lighting": "",
     });
-    let si_path = out
-        .join("scenes")
-        .join(format!("{scene}.scene_instance.json"));
+    let si_path = out.join("scenes").join(format!("{scene}.scene_instance.json"));
     write_atomic(&si_path, &pretty(&si))?;
     let ds = json!({
         "stages": {"paths": {".json": ["stages"]}},

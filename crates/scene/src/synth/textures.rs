@@ -28,7 +28,7 @@ pub fn render(pattern: Pattern, a: [u8; 3], b: [u8; 3], size: u32, rng: &mut Rng
             let n = noise[(y * size + x) as usize];
             let c = match pattern {
                 Pattern::Checker => {
-                    if ((x * 4 / size) + (y * 4 / size)) % 2 == 0 {
+                    if ((x * 4 / size) + (y * 4 / size)).is_multiple_of(2) {
                         a
                     } else {
                         b
@@ -36,8 +36,7 @@ pub fn render(pattern: Pattern, a: [u8; 3], b: [u8; 3], size: u32, rng: &mut Rng
                 }
                 Pattern::Planks => {
                     let plank = y * 4 / size;
-                    let grain =
-                        ((x as f32 * 0.35 + plank as f32 * 7.0).sin() * 0.5 + 0.5) * 0.6 + n * 0.4;
+                    let grain = ((x as f32 * 0.35 + plank as f32 * 7.0).sin() * 0.5 + 0.5) * 0.6 + n * 0.4;
                     let edge = (y % (size / 4)) == 0;
                     if edge {
                         mix(b, [0, 0, 0], 0.4)
@@ -46,7 +45,7 @@ pub fn render(pattern: Pattern, a: [u8; 3], b: [u8; 3], size: u32, rng: &mut Rng
                     }
                 }
                 Pattern::Stripes => {
-                    if (y * 8 / size) % 2 == 0 {
+                    if (y * 8 / size).is_multiple_of(2) {
                         a
                     } else {
                         b

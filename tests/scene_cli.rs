@@ -1,0 +1,55 @@
+//! End-to-end: the `modnav` binary generates a dataset and describes it as JSON.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn modnav() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_modnav"))
+}
+
+#[test]
+fn scene_gen_then_info_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let st = modnav().args(["scene", "gen", "--seed", "5", "--floors", "2", "--out"]).arg(dir.path()).output().unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let si = dir.path().join("scenes/synth_5.scene_instance.json");
+    let out = modnav().args(["scene", "info", "--json"]).arg(&si).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let objects = v["objects"].as_array().unwrap();
+    assert!(v["triangles"].as_u64().unwrap() > 1000 && v["vertices"].as_u64().unwrap() > 1000);
+    let (min, max) = (&v["bounds"]["min"], &v["bounds"]["max"]);
+    assert!(max[1].as_f64().unwrap() > 5.0 && min[1].as_f64().unwrap() < 0.0);
+    // Every object id from the scene instance's order, with template, category and name.
+    let raw: Value = serde_json::from_slice(&std::fs::read(&si).unwrap()).unwrap();
+    let instances = raw["object_instances"].as_array().unwrap();
+    assert_eq!(objects.len(), instances.len());
+    for (i, (o, inst)) in objects.iter().zip(instances).enumerate() {
+        assert_eq!(o["id"], i + 1);
+        assert_eq!(o["template"], inst["template_name"]);
+        for k in ["category", "name", "semantic_id", "aabb_min", "aabb_max"] {
+            assert!(!o[k].is_null(), "{k}");
+        }
+        let t = inst["translation"].as_array().unwrap();
+        // asset_local with the asset standing on y = 0: the box's bottom is at the translation's height.
+        assert!((o["aabb_min"][1].as_f64().unwrap() - t[1].as_f64().unwrap()).abs() < 1e-3);
+    }
+}
+
+#[test]
+fn scene_info_on_a_plain_glb_and_a_bad_file() {
+    let glb =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/fixtures/habitat-sim/objects/chair.glb");
+    let out = modnav().args(["scene", "info", "--json"]).arg(&glb).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["triangles"], 1008);
+    assert_eq!(v["objects"].as_array().unwrap().len(), 0);
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("broken.glb");
+    std::fs::write(&bad, b"glTF\x02\x00\x00\x00").unwrap();
+    let out = modnav().args(["scene", "info"]).arg(&bad).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("broken.glb") && err.contains("expected"), "{err}");
+}

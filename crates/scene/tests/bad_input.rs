@@ -64,6 +64,16 @@ fn infinite_node_transform_names_the_node() {
 }
 
 #[test]
+fn out_of_range_attribute_index_is_an_error_not_a_panic() {
+    // Found by the glb_load fuzzer: gltf-json's validation indexed accessors unchecked.
+    let (dir, p) = small_glb();
+    let t = dir.path().join("badindex.glb");
+    rewrite(&p, &t, |j| j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(999));
+    let e = err_of(load_asset(&t).map(|a| a.triangle_count()));
+    assert!(e.contains("meshes[0].primitives[0].attributes.POSITION") && e.contains("accessor index"), "{e}");
+}
+
+#[test]
 fn out_of_range_accessor_data_is_an_error() {
     let (dir, p) = small_glb();
     let t = dir.path().join("short.glb");

@@ -69,6 +69,23 @@ pub fn load_gltf_bytes(bytes: &[u8], file: &Path) -> Result<Asset> {
     }
     root.extensions_required.clear();
     root.extensions_used.clear();
+    // gltf-json 1.4's validation indexes `accessors` with each POSITION index before checking it
+    // (mesh.rs `primitive_validate_hook`), so out-of-range ones are rejected here first.
+    for (mi, mesh) in root.meshes.iter().enumerate() {
+        for (pi, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &prim.attributes {
+                if index.value() >= root.accessors.len() {
+                    let name = match semantic {
+                        gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                        gltf::json::validation::Checked::Invalid => "?".to_string(),
+                    };
+                    return Err(InputError::new(file, format!("meshes[{mi}].primitives[{pi}].attributes.{name}"), format!("an accessor index < {}", root.accessors.len()))
+                        .found(index.value())
+                        .into());
+                }
+            }
+        }
+    }
     let doc = gltf::Document::from_json(root).map_err(|e| {
         let msg = match &e {
             gltf::Error::Validation(errs) => {

@@ -1,0 +1,536 @@
+//! IMPRINT's sparse grid of image embeddings.
+//!
+//! * **Cells**: `cell_m` squares (0.2, 0.5 or 1 m) centred on lattice points (`Centring::Lattice`:
+//!   1 m cells are centred on integer metres, as in the thesis code), stored sparsely.
+//! * **FOV cells** of a frame: every back-projected point (any height) and the floor seen up to
+//!   each column's farthest depth are rasterised on a fine grid (5 cm), closed morphologically
+//!   (7×7 fine cells = 35 cm), and a lattice point is in the FOV when its fine cell is **strictly
+//!   inside** the closed region (set, and all four 4-neighbours set: boundary points are excluded).
+//! * **Updates**: a global embedding per frame written to every FOV cell, or patch embeddings
+//!   projected by their corners (SED-style: a patch joins a cell when at least
+//!   `patch_overlap` of its ground footprint lies in the cell); rule [`UpdateRule`].
+//! * **Queries**: a text embedding and N image embeddings; one cosine-similarity grid per query
+//!   vector, reduced by [`Reduction`]; top-k with a deterministic tie-break (score descending, then
+//!   cell index ascending); the navigate switch is `top score ≥ threshold` (inclusive).
+
+use crate::geometry::{FrameGeometry, SensorSpec};
+use crate::grid::{BitGrid, Cell, Centring, GridSpec};
+use crate::interface::{GoalScorer, LayerView, MapError, MapLayers, Mapper, Payload, Queryable, UpdateStats};
+use crate::raster;
+use modnav_core::Rgb8;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// How a cell merges a new embedding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum UpdateRule {
+    /// The thesis code: `new = (old + frame)/2` (an EMA with factor ½; first write stores the frame).
+    HalfEma,
+    /// Running mean over every write.
+    RunningMean,
+    /// Mean weighted by the value-map cone confidence at the cell.
+    ConfidenceWeighted,
+}
+
+/// How one similarity grid per query vector is reduced to one score per cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Reduction {
+    /// Arithmetic mean of the similarities.
+    Mean,
+    /// Harmonic mean `n / Σ 1/vᵢ`. Guard: similarities ≤ 1e-6 count as 1e-6, so any non-positive
+    /// similarity drives the score to ≈ 0 (below every cell whose similarities are all positive).
+    Harmonic,
+    /// The thesis' hybrid: harmonic mean of (text similarity, arithmetic mean of image similarities).
+    Hybrid,
+}
+
+/// Which query vectors are used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum QueryMode {
+    /// The text embedding only.
+    Text,
+    /// The image embeddings only.
+    Image,
+    /// Text and images.
+    Both,
+}
+
+/// A query: a text embedding and retrieved image embeddings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Query {
+    /// Text embedding.
+    pub text: Option<Vec<f32>>,
+    /// Image embeddings.
+    pub images: Vec<Vec<f32>>,
+    /// Which are used.
+    pub mode: QueryMode,
+    /// Reduction over the used vectors.
+    pub reduction: Reduction,
+}
+
+/// How a frontier (or any place) is scored from the grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlaceScore {
+    /// Mean score of the `k` embedded cells nearest to the place (the thesis code, k = 3).
+    MeanOfNearest(usize),
+    /// The score of the cell holding the place (the thesis text).
+    OwnCell,
+}
+
+/// Embedding grid configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EmbeddingGridConfig {
+    /// The sparse cell lattice.
+    pub cells: GridSpec,
+    /// The fine raster for FOV regions.
+    pub fine: GridSpec,
+    /// Closing kernel on the fine raster (cells).
+    pub closing: usize,
+    /// The depth sensor.
+    pub sensor: SensorSpec,
+    /// Update rule.
+    pub rule: UpdateRule,
+    /// Patch-to-cell overlap fraction for patch embeddings.
+    pub patch_overlap: f32,
+    /// Place scoring rule for frontiers.
+    pub place_score: PlaceScore,
+    /// Navigate when the best cell's score is at least this.
+    pub threshold: f32,
+}
+
+impl EmbeddingGridConfig {
+    /// The thesis preset: 1 m lattice cells over 50 m, 5 cm fine raster, 7×7 closing, half-EMA,
+    /// mean of the 3 nearest cells, threshold 0.40.
+    pub fn imprint(sensor: SensorSpec) -> Self {
+        Self::with_cell(sensor, 1.0)
+    }
+
+    /// The thesis preset with another cell size (0.2, 0.5, 1 m …).
+    pub fn with_cell(sensor: SensorSpec, cell_m: f32) -> Self {
+        Self {
+            cells: GridSpec::centred(cell_m, 50.0, Centring::Lattice),
+            fine: GridSpec::centred(0.05, 50.0, Centring::Corner),
+            closing: 7,
+            sensor,
+            rule: UpdateRule::HalfEma,
+            patch_overlap: 0.5,
+            place_score: PlaceScore::MeanOfNearest(3),
+            threshold: 0.40,
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Entry {
+    emb: Vec<f32>,
+    writes: u32,
+    weight: f32,
+}
+
+/// IMPRINT's sparse embedding grid.
+#[derive(Debug, Clone)]
+pub struct EmbeddingGridMap {
+    cfg: EmbeddingGridConfig,
+    cells: BTreeMap<Cell, Entry>,
+    dim: Option<usize>,
+    query: Option<Query>,
+    trajectory: Vec<(f32, f32)>,
+}
+
+/// Cosine similarity with norms clamped at 1e-8.
+pub fn cosine(a: &[f32], b: &[f32]) -> f32 {
+    let (mut d, mut na, mut nb) = (0f32, 0f32, 0f32);
+    for (x, y) in a.iter().zip(b) {
+        d += x * y;
+        na += x * x;
+        nb += y * y;
+    }
+    d / (na.sqrt().max(1e-8) * nb.sqrt().max(1e-8))
+}
+
+/// Arithmetic mean.
+pub fn mean(v: &[f32]) -> f32 {
+    v.iter().sum::<f32>() / v.len().max(1) as f32
+}
+
+/// Harmonic mean with the documented guard (values ≤ 1e-6 count as 1e-6).
+pub fn harmonic(v: &[f32]) -> f32 {
+    v.len() as f32 / v.iter().map(|x| 1.0 / x.max(1e-6)).sum::<f32>()
+}
+
+impl EmbeddingGridMap {
+    /// An empty map.
+    pub fn new(cfg: EmbeddingGridConfig) -> Self {
+        Self { cfg, cells: BTreeMap::new(), dim: None, query: None, trajectory: Vec::new() }
+    }
+
+    /// Number of embedded cells.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Whether no cell holds an embedding.
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    /// The embedding of cell `c`.
+    pub fn embedding(&self, c: Cell) -> Option<&[f32]> {
+        self.cells.get(&c).map(|e| e.emb.as_slice())
+    }
+
+    /// Bytes held by the embeddings (cells × dim × 4, plus the key and bookkeeping per cell).
+    pub fn embedding_bytes(&self) -> usize {
+        self.cells.values().map(|e| e.emb.capacity() * 4 + std::mem::size_of::<Cell>() + std::mem::size_of::<Entry>()).sum()
+    }
+
+    /// The lattice cells strictly inside this frame's closed field-of-view region.
+    pub fn fov_cells(&self, geo: &FrameGeometry) -> Vec<Cell> {
+        let fine = self.cfg.fine;
+        let mut seen = BitGrid::new(fine);
+        for p in &geo.points {
+            if let Some(c) = fine.cell_of(p.p.x, p.p.y) {
+                seen.set(c, true);
+            }
+        }
+        // The floor in front of each column, out to its farthest depth (the newly revealed area).
+        let k = geo.sensor.intrinsics;
+        let (x, y, yaw) = (geo.pose.x, geo.pose.y, geo.pose.yaw);
+        for u in 0..k.width {
+            let d = geo.column_max_depth[u as usize];
+            if d <= 0.0 {
+                continue;
+            }
+            let a = geo.column_angle(u);
+            raster::march(&fine, x, y, yaw + a, d / a.cos(), |c| {
+                seen.set(c, true);
+                true
+            });
+        }
+        let closed = raster::close(&seen, self.cfg.closing);
+        let inside = |c: Cell| {
+            closed.get(c) == Some(true)
+                && [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().all(|(dx, dy)| closed.get(Cell { ix: c.ix + dx, iy: c.iy + dy }) == Some(true))
+        };
+        let spec = self.cfg.cells;
+        let mut out = Vec::new();
+        // Lattice points inside the bounding box of the set fine cells.
+        let (mut lo, mut hi) = ((f32::MAX, f32::MAX), (f32::MIN, f32::MIN));
+        for (i, _) in closed.data.iter().enumerate().filter(|(_, b)| **b) {
+            let (cx, cy) = fine.center(fine.cell_at(i));
+            lo = (lo.0.min(cx), lo.1.min(cy));
+            hi = (hi.0.max(cx), hi.1.max(cy));
+        }
+        if lo.0 > hi.0 {
+            return out;
+        }
+        let (a0, a1) = ((lo.0 / spec.cell_m).floor() as i32, (hi.0 / spec.cell_m).ceil() as i32);
+        let (b0, b1) = ((lo.1 / spec.cell_m).floor() as i32, (hi.1 / spec.cell_m).ceil() as i32);
+        for a in a0..=a1 {
+            for b in b0..=b1 {
+                let c = Cell { ix: a + spec.origin_x, iy: b + spec.origin_y };
+                if !spec.contains(c) {
+                    continue;
+                }
+                let (px, py) = spec.center(c);
+                if fine.cell_of(px, py).is_some_and(inside) {
+                    out.push(c);
+                }
+            }
+        }
+        out
+    }
+
+    fn write(&mut self, c: Cell, e: &[f32], weight: f32) {
+        match self.cells.get_mut(&c) {
+            None => {
+                self.cells.insert(c, Entry { emb: e.to_vec(), writes: 1, weight });
+            }
+            Some(entry) => {
+                let n = entry.writes as f32;
+                for (o, v) in entry.emb.iter_mut().zip(e) {
+                    *o = match self.cfg.rule {
+                        UpdateRule::HalfEma => (*o + v) / 2.0,
+                        UpdateRule::RunningMean => *o + (v - *o) / (n + 1.0),
+                        UpdateRule::ConfidenceWeighted => (entry.weight * *o + weight * v) / (entry.weight + weight).max(1e-12),
+                    };
+                }
+                entry.writes += 1;
+                entry.weight += weight;
+            }
+        }
+    }
+
+    fn check_dim(&mut self, d: usize) -> Result<(), MapError> {
+        match self.dim {
+            Some(have) if have != d => Err(MapError::Payload(format!("embedding dimension {d}, the map holds {have}"))),
+            _ => {
+                self.dim = Some(d);
+                Ok(())
+            }
+        }
+    }
+
+    /// Patch embeddings projected by their four image corners; returns the per-cell frame means.
+    fn patch_cells(&self, geo: &FrameGeometry, depth_at: &dyn Fn(u32, u32) -> Option<glam::Vec3>, grid: u32, dim: usize, data: &[f32]) -> BTreeMap<Cell, (Vec<f32>, u32)> {
+        let k = geo.sensor.intrinsics;
+        let spec = self.cfg.cells;
+        let mut acc: BTreeMap<Cell, (Vec<f32>, u32)> = BTreeMap::new();
+        for py in 0..grid {
+            for px in 0..grid {
+                let (u0, u1) = (px * k.width / grid, ((px + 1) * k.width / grid).max(px * k.width / grid + 1) - 1);
+                let (v0, v1) = (py * k.height / grid, ((py + 1) * k.height / grid).max(py * k.height / grid + 1) - 1);
+                let corners = [(u0, v0), (u1, v0), (u1, v1), (u0, v1)].map(|(u, v)| depth_at(u, v));
+                let Some(quad) = corners.iter().map(|c| c.map(|p| (p.x, p.y))).collect::<Option<Vec<_>>>() else { continue };
+                let area = polygon_area(&quad);
+                if area < 1e-9 {
+                    continue;
+                }
+                let e = &data[((py * grid + px) as usize) * dim..((py * grid + px) as usize + 1) * dim];
+                let (lo, hi) = quad.iter().fold(((f32::MAX, f32::MAX), (f32::MIN, f32::MIN)), |(l, h), p| ((l.0.min(p.0), l.1.min(p.1)), (h.0.max(p.0), h.1.max(p.1))));
+                let s = spec.cell_m;
+                for a in ((lo.0 / s).round() as i32)..=((hi.0 / s).round() as i32) {
+                    for b in ((lo.1 / s).round() as i32)..=((hi.1 / s).round() as i32) {
+                        let c = Cell { ix: a + spec.origin_x, iy: b + spec.origin_y };
+                        if !spec.contains(c) {
+                            continue;
+                        }
+                        let (cx, cy) = spec.center(c);
+                        let square = [(cx - s / 2.0, cy - s / 2.0), (cx + s / 2.0, cy - s / 2.0), (cx + s / 2.0, cy + s / 2.0), (cx - s / 2.0, cy + s / 2.0)];
+                        let inter = polygon_area(&clip(&quad, &square));
+                        if inter / area >= self.cfg.patch_overlap {
+                            let slot = acc.entry(c).or_insert_with(|| (vec![0.0; dim], 0));
+                            for (o, v) in slot.0.iter_mut().zip(e) {
+                                *o += v;
+                            }
+                            slot.1 += 1;
+                        }
+                    }
+                }
+            }
+        }
+        acc
+    }
+
+    /// Per-cell scores for the current query (empty without a query).
+    pub fn scores(&self) -> Vec<(Cell, f32)> {
+        let Some(q) = &self.query else { return Vec::new() };
+        self.cells.iter().map(|(c, e)| (*c, score(q, &e.emb))).collect()
+    }
+
+    /// The thesis' switch: navigate when the best score is at least the threshold.
+    pub fn should_navigate(&self) -> bool {
+        self.top_k(1).first().is_some_and(|t| t.2 >= self.cfg.threshold)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EmbeddingGridConfig {
+        &self.cfg
+    }
+}
+
+/// The reduced score of embedding `e` for query `q`.
+pub fn score(q: &Query, e: &[f32]) -> f32 {
+    let text = q.text.as_ref().map(|t| cosine(t, e));
+    let imgs: Vec<f32> = q.images.iter().map(|i| cosine(i, e)).collect();
+    let used: Vec<f32> = match q.mode {
+        QueryMode::Text => text.into_iter().collect(),
+        QueryMode::Image => imgs.clone(),
+        QueryMode::Both => text.into_iter().chain(imgs.iter().copied()).collect(),
+    };
+    match q.reduction {
+        Reduction::Mean => mean(&used),
+        Reduction::Harmonic => harmonic(&used),
+        Reduction::Hybrid => harmonic(&[text.unwrap_or(0.0), mean(&imgs)]),
+    }
+}
+
+/// Shoelace area of a simple polygon.
+pub fn polygon_area(p: &[(f32, f32)]) -> f32 {
+    let n = p.len();
+    (0..n).map(|i| p[i].0 * p[(i + 1) % n].1 - p[(i + 1) % n].0 * p[i].1).sum::<f32>().abs() * 0.5
+}
+
+/// Sutherland–Hodgman clip of polygon `subject` by the convex counter-clockwise polygon `clipper`.
+pub fn clip(subject: &[(f32, f32)], clipper: &[(f32, f32)]) -> Vec<(f32, f32)> {
+    let mut out = subject.to_vec();
+    for i in 0..clipper.len() {
+        let (a, b) = (clipper[i], clipper[(i + 1) % clipper.len()]);
+        let inside = |p: (f32, f32)| (b.0 - a.0) * (p.1 - a.1) - (b.1 - a.1) * (p.0 - a.0) >= 0.0;
+        let cross = |p: (f32, f32), q: (f32, f32)| {
+            let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+            let (ex, ey) = (b.0 - a.0, b.1 - a.1);
+            let t = ((a.0 - p.0) * ey - (a.1 - p.1) * ex) / (dx * ey - dy * ex);
+            (p.0 + t * dx, p.1 + t * dy)
+        };
+        let input = std::mem::take(&mut out);
+        for j in 0..input.len() {
+            let (p, q) = (input[j], input[(j + 1) % input.len()]);
+            match (inside(p), inside(q)) {
+                (true, true) => out.push(q),
+                (true, false) => out.push(cross(p, q)),
+                (false, true) => {
+                    out.push(cross(p, q));
+                    out.push(q);
+                }
+                (false, false) => {}
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    out
+}
+
+impl Mapper for EmbeddingGridMap {
+    fn name(&self) -> &'static str {
+        "imprint_grid"
+    }
+
+    fn sensor(&self) -> &SensorSpec {
+        &self.cfg.sensor
+    }
+
+    fn update_geometry(&mut self, _rgb: &Rgb8, geo: &FrameGeometry, payload: &Payload<'_>) -> Result<UpdateStats, MapError> {
+        let mut stats = UpdateStats { points: geo.points.len(), ..Default::default() };
+        self.trajectory.push((geo.pose.x, geo.pose.y));
+        match *payload {
+            Payload::Global(e) => {
+                self.check_dim(e.len())?;
+                let cells = self.fov_cells(geo);
+                let hfov = geo.sensor.intrinsics.hfov;
+                for c in cells {
+                    let (cx, cy) = self.cfg.cells.center(c);
+                    let (s, co) = geo.pose.yaw.sin_cos();
+                    let (dx, dy) = (cx - geo.pose.x, cy - geo.pose.y);
+                    let phi = (-dx * s + dy * co).atan2(dx * co + dy * s);
+                    let w = crate::value::cone_confidence(phi, hfov, 0.25).max(0.25);
+                    self.write(c, e, w);
+                    stats.cells_written += 1;
+                }
+            }
+            Payload::Patches { grid, dim, data } => {
+                self.check_dim(dim)?;
+                if grid == 0 || data.len() != (grid * grid) as usize * dim {
+                    return Err(MapError::Payload(format!("{} floats for a {grid}×{grid} patch grid of dim {dim}", data.len())));
+                }
+                let k = geo.sensor.intrinsics;
+                let mut index = vec![u32::MAX; (k.width * k.height) as usize];
+                for (i, p) in geo.points.iter().enumerate() {
+                    index[(p.v * k.width + p.u) as usize] = i as u32;
+                }
+                let at = |u: u32, v: u32| {
+                    let i = index[(v * k.width + u) as usize];
+                    (i != u32::MAX).then(|| geo.points[i as usize].p)
+                };
+                for (c, (sum, n)) in self.patch_cells(geo, &at, grid, dim, data) {
+                    let m: Vec<f32> = sum.iter().map(|v| v / n as f32).collect();
+                    self.write(c, &m, n as f32);
+                    stats.cells_written += 1;
+                }
+            }
+            Payload::None => {}
+            _ => return Err(MapError::Payload("the embedding grid takes Payload::Global or Payload::Patches".into())),
+        }
+        Ok(stats)
+    }
+
+    fn get_map(&self) -> MapLayers<'_> {
+        MapLayers {
+            spec: self.cfg.cells,
+            layers: vec![LayerView::Embedding("embedding", self.cells.iter().map(|(c, e)| (*c, e.emb.as_slice())).collect())],
+            bytes: self.embedding_bytes(),
+        }
+    }
+
+    fn reset(&mut self) {
+        self.cells.clear();
+        self.dim = None;
+        self.trajectory.clear();
+    }
+
+    fn visualize_map(&self) -> Rgb8 {
+        let spec = self.cfg.cells;
+        let mut mask = BitGrid::new(spec);
+        for c in self.cells.keys() {
+            mask.set(*c, true);
+        }
+        let scores = self.scores();
+        let (lo, hi) = scores.iter().fold((f32::MAX, f32::MIN), |(a, b), (_, s)| (a.min(*s), b.max(*s)));
+        let by_cell: BTreeMap<Cell, f32> = scores.into_iter().collect();
+        let mut canvas = crate::viz::Canvas::new(spec, &[&mask]);
+        canvas.paint(|c| {
+            let e = self.cells.get(&c)?;
+            Some(match by_cell.get(&c) {
+                Some(s) => crate::viz::heat((s - lo) / (hi - lo).max(1e-6)),
+                None => crate::viz::heat((e.writes as f32 / 10.0).min(1.0)),
+            })
+        });
+        for (rank, (_, xy, _)) in self.top_k(3).iter().enumerate() {
+            canvas.dot(*xy, [[255, 255, 255], [230, 230, 230], [200, 200, 200]][rank]);
+        }
+        canvas.path(&self.trajectory, [0, 0, 0]);
+        canvas.finish()
+    }
+
+    fn metadata(&self) -> serde_json::Value {
+        serde_json::json!({"mapper": self.name(), "config": self.cfg, "query": self.query.as_ref().map(|q| serde_json::json!({"mode": q.mode, "reduction": q.reduction, "images": q.images.len(), "text": q.text.is_some()}))})
+    }
+}
+
+impl Queryable for EmbeddingGridMap {
+    fn set_query(&mut self, query: Query) -> Result<(), MapError> {
+        let need_text = matches!(query.mode, QueryMode::Text | QueryMode::Both) || query.reduction == Reduction::Hybrid;
+        let need_images = matches!(query.mode, QueryMode::Image | QueryMode::Both) || query.reduction == Reduction::Hybrid;
+        if need_text && query.text.is_none() {
+            return Err(MapError::Query("this mode needs a text embedding".into()));
+        }
+        if need_images && query.images.is_empty() {
+            return Err(MapError::Query("this mode needs at least one image embedding".into()));
+        }
+        let dims: Vec<usize> = query.text.iter().map(|t| t.len()).chain(query.images.iter().map(|i| i.len())).collect();
+        if let Some(d) = self.dim.or(dims.first().copied()) {
+            if dims.iter().any(|x| *x != d) {
+                return Err(MapError::Query(format!("query vectors must all have dimension {d}")));
+            }
+        }
+        self.query = Some(query);
+        Ok(())
+    }
+}
+
+impl GoalScorer for EmbeddingGridMap {
+    fn top_k(&self, k: usize) -> Vec<(Cell, (f32, f32), f32)> {
+        let mut s = self.scores();
+        s.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        s.into_iter().take(k).map(|(c, v)| (c, self.cfg.cells.center(c), v)).collect()
+    }
+
+    /// Scores a place by [`PlaceScore`] (`radius_m` is unused: the rule fixes the neighbourhood).
+    fn score_near(&self, x: f32, y: f32, _radius_m: f32) -> Option<f32> {
+        let q = self.query.as_ref()?;
+        match self.cfg.place_score {
+            PlaceScore::OwnCell => {
+                let c = self.cfg.cells.cell_of(x, y)?;
+                self.cells.get(&c).map(|e| score(q, &e.emb))
+            }
+            PlaceScore::MeanOfNearest(n) => {
+                let mut d: Vec<(f32, Cell, f32)> = self
+                    .cells
+                    .iter()
+                    .map(|(c, e)| {
+                        let (cx, cy) = self.cfg.cells.center(*c);
+                        ((cx - x).hypot(cy - y), *c, score(q, &e.emb))
+                    })
+                    .collect();
+                if d.is_empty() {
+                    return None;
+                }
+                d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                let take: Vec<f32> = d.iter().take(n.max(1)).map(|t| t.2).collect();
+                Some(mean(&take))
+            }
+        }
+    }
+}

@@ -1,0 +1,145 @@
+//! The shared per-frame geometry step: depth back-projected once into the episodic map frame,
+//! invalid depth removed, and the per-column farthest depth; every mapper is fed from it.
+
+use crate::MapError;
+use glam::Vec3;
+use modnav_core::{DepthF32, Intrinsics};
+use serde::{Deserialize, Serialize};
+
+/// The camera pose in the episodic map frame (x forward, y left, z up, yaw CCW; pitch > 0 looks up).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CameraPose {
+    /// Forward of the episode start, metres.
+    pub x: f32,
+    /// Left of the episode start, metres.
+    pub y: f32,
+    /// Camera height above the start's floor, metres.
+    pub z: f32,
+    /// Heading, radians CCW.
+    pub yaw: f32,
+    /// Tilt, radians (positive looks up).
+    pub pitch: f32,
+}
+
+impl CameraPose {
+    /// A level camera at `(x, y)`, height `z`, heading `yaw`.
+    pub fn level(x: f32, y: f32, z: f32, yaw: f32) -> Self {
+        Self { x, y, z, yaw, pitch: 0.0 }
+    }
+}
+
+/// The depth sensor a mapper is built for.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SensorSpec {
+    /// Intrinsics (resolution, hfov).
+    pub intrinsics: Intrinsics,
+    /// Depth below this is invalid (metres).
+    pub min_depth: f32,
+    /// Depth at or beyond this is "no return" (metres).
+    pub max_depth: f32,
+}
+
+/// One back-projected pixel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FramePoint {
+    /// Position in the episodic map frame.
+    pub p: Vec3,
+    /// Pixel column.
+    pub u: u32,
+    /// Pixel row.
+    pub v: u32,
+}
+
+/// Everything mappers need from one depth frame.
+#[derive(Debug, Clone)]
+pub struct FrameGeometry {
+    /// The camera pose.
+    pub pose: CameraPose,
+    /// The sensor.
+    pub sensor: SensorSpec,
+    /// Valid points (depth in [min, max)), row-major pixel order.
+    pub points: Vec<FramePoint>,
+    /// Per column: the farthest valid depth in metres, `max_depth` for no-return pixels, 0 when the
+    /// column holds only invalid pixels.
+    pub column_max_depth: Vec<f32>,
+    /// Pixels with 0, NaN or sub-minimum depth.
+    pub invalid: usize,
+    /// Pixels at or beyond `max_depth` (no return).
+    pub no_return: usize,
+}
+
+impl FrameGeometry {
+    /// Back-projects `depth` (z-depth, metres) seen from `pose`.
+    pub fn new(depth: &DepthF32, sensor: &SensorSpec, pose: CameraPose) -> Result<Self, MapError> {
+        let k = sensor.intrinsics;
+        if depth.width != k.width || depth.height != k.height || depth.data.len() != (k.width * k.height) as usize {
+            return Err(MapError::Shape(format!(
+                "depth is {}x{}, the mapper's sensor is {}x{}",
+                depth.width, depth.height, k.width, k.height
+            )));
+        }
+        if ![pose.x, pose.y, pose.z, pose.yaw, pose.pitch].iter().all(|v| v.is_finite()) {
+            return Err(MapError::Shape(format!("non-finite camera pose {pose:?}")));
+        }
+        let f = k.focal();
+        let (cx, cy) = (k.width as f32 * 0.5, k.height as f32 * 0.5);
+        let (sp, cp) = pose.pitch.sin_cos();
+        let (sy, cyaw) = pose.yaw.sin_cos();
+        let mut points = Vec::with_capacity(depth.data.len());
+        let mut column_max_depth = vec![0f32; k.width as usize];
+        let (mut invalid, mut no_return) = (0, 0);
+        for v in 0..k.height {
+            for u in 0..k.width {
+                let d = depth.data[(v * k.width + u) as usize];
+                if !d.is_finite() || d <= 0.0 || d < sensor.min_depth {
+                    invalid += 1;
+                    continue;
+                }
+                let col = &mut column_max_depth[u as usize];
+                if d >= sensor.max_depth {
+                    no_return += 1;
+                    *col = sensor.max_depth;
+                    continue;
+                }
+                *col = col.max(d);
+                let right = (u as f32 + 0.5 - cx) * d / f;
+                let up = -(v as f32 + 0.5 - cy) * d / f;
+                let (fwd, left) = (d, -right);
+                let (fwd, up) = (fwd * cp - up * sp, fwd * sp + up * cp);
+                let p = Vec3::new(pose.x + fwd * cyaw - left * sy, pose.y + fwd * sy + left * cyaw, pose.z + up);
+                points.push(FramePoint { p, u, v });
+            }
+        }
+        Ok(Self { pose, sensor: *sensor, points, column_max_depth, invalid, no_return })
+    }
+
+    /// Heading of image column `u` relative to the optical axis (radians, left positive), from the pinhole model.
+    pub fn column_angle(&self, u: u32) -> f32 {
+        let k = self.sensor.intrinsics;
+        -((u as f32 + 0.5 - k.width as f32 * 0.5) / k.focal()).atan()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn centre_pixel_and_yaw() {
+        // 2×2 image: no pixel centre on the axis; use 3×3 so the centre pixel looks straight ahead.
+        let k = Intrinsics::from_hfov_deg(3, 3, 90.0).unwrap();
+        let s = SensorSpec { intrinsics: k, min_depth: 0.1, max_depth: 10.0 };
+        let mut d = DepthF32::filled(3, 3, 0.0);
+        d.data[4] = 2.0;
+        let g = FrameGeometry::new(&d, &s, CameraPose::level(1.0, 0.0, 0.88, std::f32::consts::FRAC_PI_2)).unwrap();
+        assert_eq!(g.points.len(), 1);
+        assert_eq!(g.invalid, 8);
+        // Yaw 90°: forward goes to +y.
+        assert!((g.points[0].p - Vec3::new(1.0, 2.0, 0.88)).length() < 1e-5);
+        // Edge column: lateral = d·(u+0.5−cx)/f; right edge pixel centre of 3 px at 90° hfov: 1/1.5·d.
+        let mut d = DepthF32::filled(3, 3, 0.0);
+        d.data[5] = 3.0;
+        let g = FrameGeometry::new(&d, &s, CameraPose::level(0.0, 0.0, 0.88, 0.0)).unwrap();
+        assert!((g.points[0].p - Vec3::new(3.0, -2.0, 0.88)).length() < 1e-5, "{:?}", g.points[0].p);
+    }
+}

@@ -1,0 +1,237 @@
+//! VLFM's obstacle map: obstacles from a height band, navigable = not (obstacles dilated by the
+//! agent radius), explored from the field-of-view sector, frontiers.
+//!
+//! **Explored area (fixed).** Each update casts rays across the horizontal field of view from the
+//! camera, out to `max_depth`, and marks every cell a ray crosses before it reaches an obstacle
+//! cell. VLFM instead keeps the connected piece of (sector ∩ navigable) nearest the agent, which
+//! reveals nothing when the agent stands in the dilated buffer zone around an obstacle (within
+//! the agent radius of a wall: "contour more than 3 px away") and nothing when no obstacle is in
+//! the cone. Both quirks are available behind [`Fidelity`] switches, off by default and reported
+//! by [`Mapper::metadata`].
+
+use crate::frontier;
+use crate::geometry::{FrameGeometry, SensorSpec};
+use crate::grid::{BitGrid, Cell, Centring, GridSpec};
+use crate::interface::{Frontier, FrontierSource, LayerView, MapError, MapLayers, Mapper, Payload, UpdateStats};
+use crate::raster;
+use modnav_core::Rgb8;
+use serde::{Deserialize, Serialize};
+
+/// VLFM behaviours reproduced on request (all off = fixed behaviour).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Fidelity {
+    /// Reveal nothing when no obstacle lies in the view cone (VLFM `reveal_fog_of_war`).
+    pub explored_needs_obstacle: bool,
+    /// Reveal nothing when the agent stands in the dilated buffer zone (the thesis' explored-area bug).
+    pub buffer_zone_reveals_nothing: bool,
+}
+
+/// Obstacle map configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ObstacleMapConfig {
+    /// The grid.
+    pub grid: GridSpec,
+    /// The depth sensor.
+    pub sensor: SensorSpec,
+    /// Lowest point height that counts as an obstacle (metres above the start's floor).
+    pub min_height: f32,
+    /// Highest point height that counts as an obstacle.
+    pub max_height: f32,
+    /// Agent radius (metres); obstacles are dilated by a square of `int(2r/cell)` (made odd) cells.
+    pub agent_radius: f32,
+    /// Unexplored pockets smaller than this (m²) yield no frontier.
+    pub pocket_area_m2: f32,
+    /// VLFM quirks.
+    pub fidelity: Fidelity,
+}
+
+impl ObstacleMapConfig {
+    /// VLFM's HM3D preset: 5 cm cells over 50 m, band 0.61–0.88 m, radius 0.18 m, pockets 1.5 m².
+    pub fn vlfm_hm3d(sensor: SensorSpec) -> Self {
+        Self {
+            grid: GridSpec::centred(0.05, 50.0, Centring::Corner),
+            sensor,
+            min_height: 0.61,
+            max_height: 0.88,
+            agent_radius: 0.18,
+            pocket_area_m2: 1.5,
+            fidelity: Fidelity::default(),
+        }
+    }
+
+    /// The dilation kernel side in cells (VLFM: `int(2r/cell)`, +1 if even).
+    pub fn kernel(&self) -> usize {
+        let k = (2.0 * self.agent_radius / self.grid.cell_m + 1e-4) as usize;
+        if k % 2 == 0 { k + 1 } else { k }
+    }
+}
+
+/// VLFM's obstacle / navigable / explored / frontier map.
+#[derive(Debug, Clone)]
+pub struct ObstacleMap {
+    cfg: ObstacleMapConfig,
+    obstacles: BitGrid,
+    blocked: BitGrid,
+    navigable: BitGrid,
+    explored: BitGrid,
+    trajectory: Vec<(f32, f32)>,
+}
+
+impl ObstacleMap {
+    /// An empty map.
+    pub fn new(cfg: ObstacleMapConfig) -> Self {
+        let spec = cfg.grid;
+        let blocked = BitGrid::new(spec);
+        Self {
+            cfg,
+            obstacles: BitGrid::new(spec),
+            navigable: BitGrid { spec, data: vec![true; spec.len()] },
+            blocked,
+            explored: BitGrid::new(spec),
+            trajectory: Vec::new(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ObstacleMapConfig {
+        &self.cfg
+    }
+
+    /// Raw obstacle cells.
+    pub fn obstacles(&self) -> &BitGrid {
+        &self.obstacles
+    }
+
+    /// Marks the cells visible from the camera this frame; returns how many became explored.
+    fn reveal(&mut self, geo: &FrameGeometry) -> usize {
+        let spec = self.cfg.grid;
+        let (x, y, yaw) = (geo.pose.x, geo.pose.y, geo.pose.yaw);
+        let hfov = geo.sensor.intrinsics.hfov;
+        let range = geo.sensor.max_depth;
+        if self.cfg.fidelity.buffer_zone_reveals_nothing && spec.cell_of(x, y).and_then(|c| self.navigable.get(c)) == Some(false) {
+            return 0;
+        }
+        if self.cfg.fidelity.explored_needs_obstacle {
+            let any = raster::sector_cells(&spec, x, y, yaw, hfov, range).into_iter().any(|c| self.navigable.get(c) == Some(false));
+            if !any {
+                return 0;
+            }
+        }
+        let n_rays = ((hfov * range) / (spec.cell_m * 0.5)).ceil().max(2.0) as usize;
+        let mut newly = 0;
+        for i in 0..=n_rays {
+            let a = yaw - hfov / 2.0 + hfov * i as f32 / n_rays as f32;
+            let (obstacles, explored) = (&self.obstacles, &mut self.explored);
+            raster::march(&spec, x, y, a, range, |c| {
+                if obstacles.get(c) == Some(true) {
+                    return false;
+                }
+                if explored.get(c) == Some(false) {
+                    explored.set(c, true);
+                    newly += 1;
+                }
+                true
+            });
+        }
+        newly
+    }
+}
+
+impl Mapper for ObstacleMap {
+    fn name(&self) -> &'static str {
+        "vlfm_obstacle"
+    }
+
+    fn sensor(&self) -> &SensorSpec {
+        &self.cfg.sensor
+    }
+
+    fn update_geometry(&mut self, _rgb: &Rgb8, geo: &FrameGeometry, _payload: &Payload<'_>) -> Result<UpdateStats, MapError> {
+        let mut stats = UpdateStats { points: geo.points.len(), ..Default::default() };
+        let k = self.cfg.kernel();
+        for p in &geo.points {
+            if p.p.z < self.cfg.min_height || p.p.z > self.cfg.max_height {
+                continue;
+            }
+            match self.cfg.grid.cell_of(p.p.x, p.p.y) {
+                Some(c) => {
+                    if self.obstacles.get(c) == Some(false) {
+                        self.obstacles.set(c, true);
+                        stats.cells_written += 1;
+                        raster::stamp(&mut self.blocked, c, k);
+                    }
+                }
+                None => stats.dropped_outside += 1,
+            }
+        }
+        for (n, b) in self.navigable.data.iter_mut().zip(&self.blocked.data) {
+            *n = !*b;
+        }
+        stats.cells_written += self.reveal(geo);
+        self.trajectory.push((geo.pose.x, geo.pose.y));
+        Ok(stats)
+    }
+
+    fn get_map(&self) -> MapLayers<'_> {
+        MapLayers {
+            spec: self.cfg.grid,
+            layers: vec![
+                LayerView::Bool("obstacles", &self.obstacles),
+                LayerView::Bool("navigable", &self.navigable),
+                LayerView::Bool("explored", &self.explored),
+            ],
+            bytes: self.obstacles.bytes() + self.blocked.bytes() + self.navigable.bytes() + self.explored.bytes(),
+        }
+    }
+
+    fn reset(&mut self) {
+        *self = Self::new(self.cfg);
+    }
+
+    fn visualize_map(&self) -> Rgb8 {
+        let mut canvas = crate::viz::Canvas::new(self.cfg.grid, &[&self.explored, &self.obstacles]);
+        canvas.paint(|c| {
+            if self.obstacles.get(c) == Some(true) {
+                Some([20, 20, 20])
+            } else if self.navigable.get(c) == Some(false) {
+                Some([110, 110, 110])
+            } else if self.explored.get(c) == Some(true) {
+                Some([190, 220, 250])
+            } else {
+                None
+            }
+        });
+        for f in self.frontiers() {
+            for c in &f.cells {
+                canvas.cell(*c, [220, 40, 40]);
+            }
+            canvas.dot(f.xy, [200, 0, 200]);
+        }
+        canvas.path(&self.trajectory, [30, 130, 30]);
+        canvas.finish()
+    }
+
+    fn metadata(&self) -> serde_json::Value {
+        serde_json::json!({"mapper": self.name(), "config": self.cfg, "kernel_cells": self.cfg.kernel(),
+                           "explored_rule": "ray cast to the first obstacle cell across the hfov, out to max_depth"})
+    }
+}
+
+impl FrontierSource for ObstacleMap {
+    fn navigable(&self) -> &BitGrid {
+        &self.navigable
+    }
+
+    fn explored(&self) -> &BitGrid {
+        &self.explored
+    }
+
+    fn frontiers(&self) -> Vec<Frontier> {
+        frontier::frontiers(&self.navigable, &self.explored, self.cfg.pocket_area_m2)
+    }
+}
+
+/// The frontier cell nearest `c` (for tests and policies).
+pub fn nearest_frontier(fs: &[Frontier], c: Cell) -> Option<&Frontier> {
+    fs.iter().min_by_key(|f| (f.waypoint.ix - c.ix).pow(2) + (f.waypoint.iy - c.iy).pow(2))
+}

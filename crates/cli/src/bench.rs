@@ -7,6 +7,15 @@ use std::time::Instant;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
+    /// Mapper `update_map` time per frame at 256×256 and 640×480, and IMPRINT memory over 50 m.
+    Map {
+        /// Frames per mapper and resolution.
+        #[arg(long, default_value_t = 24)]
+        frames: usize,
+        /// Embedding dimension for the IMPRINT grid.
+        #[arg(long, default_value_t = 768)]
+        dim: usize,
+    },
     /// Scene loading: wall time per load and peak resident memory.
     Scene {
         /// Scene to load; without it a synthetic scene is generated (in a child process) first.
@@ -31,7 +40,73 @@ pub fn peak_rss() -> Option<u64> {
 }
 
 pub fn run(cmd: BenchCommand) -> Result<()> {
-    let BenchCommand::Scene { scene, detail, runs, json } = cmd;
+    match cmd {
+        BenchCommand::Map { frames, dim } => bench_map(frames, dim),
+        BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
+    }
+}
+
+fn bench_map(frames: usize, dim: usize) -> Result<()> {
+    use modnav_map::bench_frames::{frame, pose};
+    use modnav_map::*;
+    println!("| mapper | resolution | update_map (ms/frame, mean of {frames}) |");
+    println!("|---|---|---|");
+    let emb: Vec<f32> = (0..dim).map(|i| ((i * 7919) % 101) as f32 / 101.0).collect();
+    for (w, h, hfov) in [(256u32, 256u32, 90.0f32), (640, 480, 79.0)] {
+        let f = frame(w, h, hfov, 4.0, 10.0);
+        let mut mappers: Vec<(Box<dyn Mapper>, Payload<'_>)> = vec![
+            (Box::new(ObstacleMap::new(ObstacleMapConfig::vlfm_hm3d(f.sensor))), Payload::None),
+            (Box::new(ValueMap::new(ValueMapConfig::vlfm(f.sensor))), Payload::Score(0.5)),
+            (Box::new(SemanticMap::new(SemanticMapConfig::semexp(f.sensor))), Payload::ClassMask(&f.classes)),
+            (Box::new(EmbeddingGridMap::new(EmbeddingGridConfig::imprint(f.sensor))), Payload::Global(&emb)),
+        ];
+        for (m, payload) in &mut mappers {
+            let t = Instant::now();
+            for i in 0..frames {
+                m.update_map(&f.rgb, &f.depth, &pose(i), payload)?;
+            }
+            println!("| {} | {w}×{h} | {:.2} |", m.name(), t.elapsed().as_secs_f64() * 1000.0 / frames as f64);
+        }
+    }
+    // Memory: IMPRINT over a 50 m extent, mapped by a sweep over a 48 m × 48 m area.
+    let f = frame(256, 256, 90.0, 10.0, 10.0);
+    let mut grid = EmbeddingGridMap::new(EmbeddingGridConfig::imprint(f.sensor));
+    for gx in 0..13 {
+        for gy in 0..13 {
+            for k in 0..4 {
+                let p = CameraPose::level(
+                    -24.0 + 4.0 * gx as f32,
+                    -24.0 + 4.0 * gy as f32,
+                    0.88,
+                    k as f32 * std::f32::consts::FRAC_PI_2,
+                );
+                grid.update_map(&f.rgb, &f.depth, &p, &Payload::Global(&emb))?;
+            }
+        }
+    }
+    let sparse = grid.get_map().bytes as f64;
+    let dense_vlfm = 1000.0 * 1000.0 * dim as f64 * 4.0;
+    let dense_1m = 50.0 * 50.0 * dim as f64 * 4.0;
+    println!();
+    println!("| map (50 m extent, {dim}-d f32) | cells | bytes | vs dense 5 cm |");
+    println!("|---|---|---|---|");
+    println!(
+        "| IMPRINT sparse 1 m grid (measured) | {} | {:.2} MiB | {:.3} % ({:.2} % reduction) |",
+        grid.len(),
+        sparse / 1048576.0,
+        100.0 * sparse / dense_vlfm,
+        100.0 - 100.0 * sparse / dense_vlfm
+    );
+    println!(
+        "| dense 1 m grid (computed) | 2500 | {:.2} MiB | {:.3} % |",
+        dense_1m / 1048576.0,
+        100.0 * dense_1m / dense_vlfm
+    );
+    println!("| dense VLFM-resolution 5 cm map (computed) | 1000000 | {:.2} GiB | 100 % |", dense_vlfm / 1073741824.0);
+    Ok(())
+}
+
+fn bench_scene(scene: Option<PathBuf>, detail: u32, runs: u32, json: bool) -> Result<()> {
     let scene = match scene {
         Some(s) => s,
         None => {

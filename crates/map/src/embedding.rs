@@ -181,7 +181,10 @@ impl EmbeddingGridMap {
 
     /// Bytes held by the embeddings (cells × dim × 4, plus the key and bookkeeping per cell).
     pub fn embedding_bytes(&self) -> usize {
-        self.cells.values().map(|e| e.emb.capacity() * 4 + std::mem::size_of::<Cell>() + std::mem::size_of::<Entry>()).sum()
+        self.cells
+            .values()
+            .map(|e| e.emb.capacity() * 4 + std::mem::size_of::<Cell>() + std::mem::size_of::<Entry>())
+            .sum()
     }
 
     /// The lattice cells strictly inside this frame's closed field-of-view region.
@@ -210,7 +213,9 @@ impl EmbeddingGridMap {
         let closed = raster::close(&seen, self.cfg.closing);
         let inside = |c: Cell| {
             closed.get(c) == Some(true)
-                && [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().all(|(dx, dy)| closed.get(Cell { ix: c.ix + dx, iy: c.iy + dy }) == Some(true))
+                && [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                    .iter()
+                    .all(|(dx, dy)| closed.get(Cell { ix: c.ix + dx, iy: c.iy + dy }) == Some(true))
         };
         let spec = self.cfg.cells;
         let mut out = Vec::new();
@@ -252,7 +257,9 @@ impl EmbeddingGridMap {
                     *o = match self.cfg.rule {
                         UpdateRule::HalfEma => (*o + v) / 2.0,
                         UpdateRule::RunningMean => *o + (v - *o) / (n + 1.0),
-                        UpdateRule::ConfidenceWeighted => (entry.weight * *o + weight * v) / (entry.weight + weight).max(1e-12),
+                        UpdateRule::ConfidenceWeighted => {
+                            (entry.weight * *o + weight * v) / (entry.weight + weight).max(1e-12)
+                        }
                     };
                 }
                 entry.writes += 1;
@@ -272,7 +279,14 @@ impl EmbeddingGridMap {
     }
 
     /// Patch embeddings projected by their four image corners; returns the per-cell frame means.
-    fn patch_cells(&self, geo: &FrameGeometry, depth_at: &dyn Fn(u32, u32) -> Option<glam::Vec3>, grid: u32, dim: usize, data: &[f32]) -> BTreeMap<Cell, (Vec<f32>, u32)> {
+    fn patch_cells(
+        &self,
+        geo: &FrameGeometry,
+        depth_at: &dyn Fn(u32, u32) -> Option<glam::Vec3>,
+        grid: u32,
+        dim: usize,
+        data: &[f32],
+    ) -> BTreeMap<Cell, (Vec<f32>, u32)> {
         let k = geo.sensor.intrinsics;
         let spec = self.cfg.cells;
         let mut acc: BTreeMap<Cell, (Vec<f32>, u32)> = BTreeMap::new();
@@ -281,13 +295,17 @@ impl EmbeddingGridMap {
                 let (u0, u1) = (px * k.width / grid, ((px + 1) * k.width / grid).max(px * k.width / grid + 1) - 1);
                 let (v0, v1) = (py * k.height / grid, ((py + 1) * k.height / grid).max(py * k.height / grid + 1) - 1);
                 let corners = [(u0, v0), (u1, v0), (u1, v1), (u0, v1)].map(|(u, v)| depth_at(u, v));
-                let Some(quad) = corners.iter().map(|c| c.map(|p| (p.x, p.y))).collect::<Option<Vec<_>>>() else { continue };
+                let Some(quad) = corners.iter().map(|c| c.map(|p| (p.x, p.y))).collect::<Option<Vec<_>>>() else {
+                    continue;
+                };
                 let area = polygon_area(&quad);
                 if area < 1e-9 {
                     continue;
                 }
                 let e = &data[((py * grid + px) as usize) * dim..((py * grid + px) as usize + 1) * dim];
-                let (lo, hi) = quad.iter().fold(((f32::MAX, f32::MAX), (f32::MIN, f32::MIN)), |(l, h), p| ((l.0.min(p.0), l.1.min(p.1)), (h.0.max(p.0), h.1.max(p.1))));
+                let (lo, hi) = quad.iter().fold(((f32::MAX, f32::MAX), (f32::MIN, f32::MIN)), |(l, h), p| {
+                    ((l.0.min(p.0), l.1.min(p.1)), (h.0.max(p.0), h.1.max(p.1)))
+                });
                 let s = spec.cell_m;
                 for a in ((lo.0 / s).round() as i32)..=((hi.0 / s).round() as i32) {
                     for b in ((lo.1 / s).round() as i32)..=((hi.1 / s).round() as i32) {
@@ -296,7 +314,12 @@ impl EmbeddingGridMap {
                             continue;
                         }
                         let (cx, cy) = spec.center(c);
-                        let square = [(cx - s / 2.0, cy - s / 2.0), (cx + s / 2.0, cy - s / 2.0), (cx + s / 2.0, cy + s / 2.0), (cx - s / 2.0, cy + s / 2.0)];
+                        let square = [
+                            (cx - s / 2.0, cy - s / 2.0),
+                            (cx + s / 2.0, cy - s / 2.0),
+                            (cx + s / 2.0, cy + s / 2.0),
+                            (cx - s / 2.0, cy + s / 2.0),
+                        ];
                         let inter = polygon_area(&clip(&quad, &square));
                         if inter / area >= self.cfg.patch_overlap {
                             let slot = acc.entry(c).or_insert_with(|| (vec![0.0; dim], 0));
@@ -321,6 +344,15 @@ impl EmbeddingGridMap {
     /// The thesis' switch: navigate when the best score is at least the threshold.
     pub fn should_navigate(&self) -> bool {
         self.top_k(1).first().is_some_and(|t| t.2 >= self.cfg.threshold)
+    }
+
+    /// Stores `cells` directly (as first writes), bypassing the FOV step: loads a precomputed grid
+    /// (static evaluation) or known cells in tests.
+    pub fn insert_cells(&mut self, cells: &[(Cell, Vec<f32>)]) {
+        for (c, e) in cells {
+            self.dim = Some(e.len());
+            self.cells.insert(*c, Entry { emb: e.clone(), writes: 1, weight: 1.0 });
+        }
     }
 
     /// The configuration.
@@ -392,7 +424,12 @@ impl Mapper for EmbeddingGridMap {
         &self.cfg.sensor
     }
 
-    fn update_geometry(&mut self, _rgb: &Rgb8, geo: &FrameGeometry, payload: &Payload<'_>) -> Result<UpdateStats, MapError> {
+    fn update_geometry(
+        &mut self,
+        _rgb: &Rgb8,
+        geo: &FrameGeometry,
+        payload: &Payload<'_>,
+    ) -> Result<UpdateStats, MapError> {
         let mut stats = UpdateStats { points: geo.points.len(), ..Default::default() };
         self.trajectory.push((geo.pose.x, geo.pose.y));
         match *payload {
@@ -413,7 +450,10 @@ impl Mapper for EmbeddingGridMap {
             Payload::Patches { grid, dim, data } => {
                 self.check_dim(dim)?;
                 if grid == 0 || data.len() != (grid * grid) as usize * dim {
-                    return Err(MapError::Payload(format!("{} floats for a {grid}×{grid} patch grid of dim {dim}", data.len())));
+                    return Err(MapError::Payload(format!(
+                        "{} floats for a {grid}×{grid} patch grid of dim {dim}",
+                        data.len()
+                    )));
                 }
                 let k = geo.sensor.intrinsics;
                 let mut index = vec![u32::MAX; (k.width * k.height) as usize];
@@ -439,7 +479,10 @@ impl Mapper for EmbeddingGridMap {
     fn get_map(&self) -> MapLayers<'_> {
         MapLayers {
             spec: self.cfg.cells,
-            layers: vec![LayerView::Embedding("embedding", self.cells.iter().map(|(c, e)| (*c, e.emb.as_slice())).collect())],
+            layers: vec![LayerView::Embedding(
+                "embedding",
+                self.cells.iter().map(|(c, e)| (*c, e.emb.as_slice())).collect(),
+            )],
             bytes: self.embedding_bytes(),
         }
     }
@@ -482,7 +525,8 @@ impl Mapper for EmbeddingGridMap {
 impl Queryable for EmbeddingGridMap {
     fn set_query(&mut self, query: Query) -> Result<(), MapError> {
         let need_text = matches!(query.mode, QueryMode::Text | QueryMode::Both) || query.reduction == Reduction::Hybrid;
-        let need_images = matches!(query.mode, QueryMode::Image | QueryMode::Both) || query.reduction == Reduction::Hybrid;
+        let need_images =
+            matches!(query.mode, QueryMode::Image | QueryMode::Both) || query.reduction == Reduction::Hybrid;
         if need_text && query.text.is_none() {
             return Err(MapError::Query("this mode needs a text embedding".into()));
         }

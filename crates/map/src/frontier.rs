@@ -30,10 +30,7 @@ pub fn frontiers(navigable: &BitGrid, explored: &BitGrid, pocket_area_m2: f32) -
     }
     let open = |c: Cell| spec.contains(c) && navigable.data[spec.index(c)] && !exp[spec.index(c)];
     let mut is_frontier = BitGrid::new(spec);
-    for i in 0..spec.len() {
-        if !exp[i] {
-            continue;
-        }
+    for (i, _) in exp.iter().enumerate().filter(|(_, e)| **e) {
         let c = spec.cell_at(i);
         if NEIGHBOURS_8.iter().any(|(dx, dy)| open(Cell { ix: c.ix + dx, iy: c.iy + dy })) {
             is_frontier.data[i] = true;

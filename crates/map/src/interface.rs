@@ -98,9 +98,20 @@ pub trait Mapper {
     /// The depth sensor this mapper was configured for.
     fn sensor(&self) -> &SensorSpec;
     /// Updates from a frame's shared geometry (the path used when several mappers share one frame).
-    fn update_geometry(&mut self, rgb: &Rgb8, geo: &FrameGeometry, payload: &Payload<'_>) -> Result<UpdateStats, MapError>;
+    fn update_geometry(
+        &mut self,
+        rgb: &Rgb8,
+        geo: &FrameGeometry,
+        payload: &Payload<'_>,
+    ) -> Result<UpdateStats, MapError>;
     /// ModNav's `update_map(rgb, depth, pose)`: back-projects once, then [`Mapper::update_geometry`].
-    fn update_map(&mut self, rgb: &Rgb8, depth: &DepthF32, pose: &CameraPose, payload: &Payload<'_>) -> Result<UpdateStats, MapError> {
+    fn update_map(
+        &mut self,
+        rgb: &Rgb8,
+        depth: &DepthF32,
+        pose: &CameraPose,
+        payload: &Payload<'_>,
+    ) -> Result<UpdateStats, MapError> {
         let geo = FrameGeometry::new(depth, self.sensor(), *pose)?;
         self.update_geometry(rgb, &geo, payload)
     }

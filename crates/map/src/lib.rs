@@ -7,6 +7,7 @@
 //! ([`FrameGeometry`]) back-projects each frame once. Grids state their rounding ([`GridSpec`]);
 //! points outside a map are counted and dropped, never wrapped.
 
+pub mod bench_frames;
 pub mod embedding;
 pub mod frontier;
 pub mod geometry;
@@ -21,7 +22,9 @@ pub mod viz;
 pub use embedding::{EmbeddingGridConfig, EmbeddingGridMap, Query, Reduction, UpdateRule};
 pub use geometry::{CameraPose, FrameGeometry, SensorSpec};
 pub use grid::{BitGrid, Cell, Centring, F32Grid, GridSpec};
-pub use interface::{Frontier, FrontierSource, GoalScorer, LayerView, MapError, MapLayers, Mapper, Payload, Queryable, UpdateStats};
+pub use interface::{
+    Frontier, FrontierSource, GoalScorer, LayerView, MapError, MapLayers, Mapper, Payload, Queryable, UpdateStats,
+};
 pub use obstacle::{ObstacleMap, ObstacleMapConfig};
 pub use semantic::{SemanticMap, SemanticMapConfig};
 pub use value::{ValueMap, ValueMapConfig};

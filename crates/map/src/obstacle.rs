@@ -62,7 +62,11 @@ impl ObstacleMapConfig {
     /// The dilation kernel side in cells (VLFM: `int(2r/cell)`, +1 if even).
     pub fn kernel(&self) -> usize {
         let k = (2.0 * self.agent_radius / self.grid.cell_m + 1e-4) as usize;
-        if k % 2 == 0 { k + 1 } else { k }
+        if k.is_multiple_of(2) {
+            k + 1
+        } else {
+            k
+        }
     }
 }
 
@@ -108,11 +112,15 @@ impl ObstacleMap {
         let (x, y, yaw) = (geo.pose.x, geo.pose.y, geo.pose.yaw);
         let hfov = geo.sensor.intrinsics.hfov;
         let range = geo.sensor.max_depth;
-        if self.cfg.fidelity.buffer_zone_reveals_nothing && spec.cell_of(x, y).and_then(|c| self.navigable.get(c)) == Some(false) {
+        if self.cfg.fidelity.buffer_zone_reveals_nothing
+            && spec.cell_of(x, y).and_then(|c| self.navigable.get(c)) == Some(false)
+        {
             return 0;
         }
         if self.cfg.fidelity.explored_needs_obstacle {
-            let any = raster::sector_cells(&spec, x, y, yaw, hfov, range).into_iter().any(|c| self.navigable.get(c) == Some(false));
+            let any = raster::sector_cells(&spec, x, y, yaw, hfov, range)
+                .into_iter()
+                .any(|c| self.navigable.get(c) == Some(false));
             if !any {
                 return 0;
             }
@@ -146,7 +154,12 @@ impl Mapper for ObstacleMap {
         &self.cfg.sensor
     }
 
-    fn update_geometry(&mut self, _rgb: &Rgb8, geo: &FrameGeometry, _payload: &Payload<'_>) -> Result<UpdateStats, MapError> {
+    fn update_geometry(
+        &mut self,
+        _rgb: &Rgb8,
+        geo: &FrameGeometry,
+        _payload: &Payload<'_>,
+    ) -> Result<UpdateStats, MapError> {
         let mut stats = UpdateStats { points: geo.points.len(), ..Default::default() };
         let k = self.cfg.kernel();
         for p in &geo.points {

@@ -11,10 +11,7 @@ pub fn dilate(src: &BitGrid, k: usize) -> BitGrid {
     for y in 0..h {
         let row = &src.data[y * w..(y + 1) * w];
         // Running count over a sliding window.
-        let mut count = 0usize;
-        for x in 0..(r.min(w)) {
-            count += row[x] as usize;
-        }
+        let mut count: usize = row[..r.min(w)].iter().map(|b| *b as usize).sum();
         for x in 0..w {
             if x + r < w {
                 count += row[x + r] as usize;
@@ -157,7 +154,14 @@ mod tests {
     use crate::grid::Centring;
 
     fn grid(n: u32) -> BitGrid {
-        BitGrid::new(GridSpec { cell_m: 1.0, width: n, height: n, origin_x: 0, origin_y: 0, centring: Centring::Corner })
+        BitGrid::new(GridSpec {
+            cell_m: 1.0,
+            width: n,
+            height: n,
+            origin_x: 0,
+            origin_y: 0,
+            centring: Centring::Corner,
+        })
     }
 
     #[test]

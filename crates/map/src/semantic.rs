@@ -72,7 +72,12 @@ const NAMES: [&str; 4] = ["obstacle", "explored", "current_location", "past_loca
 impl SemanticMap {
     /// An empty map with the agent at the origin.
     pub fn new(cfg: SemanticMapConfig) -> Self {
-        Self { cfg, channels: (0..4 + cfg.num_categories).map(|_| F32Grid::new(cfg.grid)).collect(), pose: (0.0, 0.0, 0.0), trajectory: Vec::new() }
+        Self {
+            cfg,
+            channels: (0..4 + cfg.num_categories).map(|_| F32Grid::new(cfg.grid)).collect(),
+            pose: (0.0, 0.0, 0.0),
+            trajectory: Vec::new(),
+        }
     }
 
     /// Channel `i` (0 obstacle, 1 explored, 2 current, 3 past, 4 + k category k).
@@ -86,7 +91,14 @@ impl SemanticMap {
     }
 
     /// SemExp's update: integrate `delta`, then map the frame from the integrated pose.
-    pub fn update_relative(&mut self, rgb: &Rgb8, depth: &DepthF32, camera_height: f32, delta: (f32, f32, f32), payload: &Payload<'_>) -> Result<UpdateStats, MapError> {
+    pub fn update_relative(
+        &mut self,
+        rgb: &Rgb8,
+        depth: &DepthF32,
+        camera_height: f32,
+        delta: (f32, f32, f32),
+        payload: &Payload<'_>,
+    ) -> Result<UpdateStats, MapError> {
         let p = compose_delta(self.pose, delta);
         let pose = CameraPose::level(p.0, p.1, camera_height, p.2);
         let geo = FrameGeometry::new(depth, &self.cfg.sensor, pose)?;
@@ -103,13 +115,21 @@ impl Mapper for SemanticMap {
         &self.cfg.sensor
     }
 
-    fn update_geometry(&mut self, _rgb: &Rgb8, geo: &FrameGeometry, payload: &Payload<'_>) -> Result<UpdateStats, MapError> {
+    fn update_geometry(
+        &mut self,
+        _rgb: &Rgb8,
+        geo: &FrameGeometry,
+        payload: &Payload<'_>,
+    ) -> Result<UpdateStats, MapError> {
         let mask = match payload {
             Payload::None => None,
             Payload::ClassMask(m) => {
                 let k = geo.sensor.intrinsics;
                 if m.width != k.width || m.height != k.height {
-                    return Err(MapError::Payload(format!("class mask is {}x{}, depth is {}x{}", m.width, m.height, k.width, k.height)));
+                    return Err(MapError::Payload(format!(
+                        "class mask is {}x{}, depth is {}x{}",
+                        m.width, m.height, k.width, k.height
+                    )));
                 }
                 Some(*m)
             }
@@ -173,7 +193,8 @@ impl Mapper for SemanticMap {
     }
 
     fn get_map(&self) -> MapLayers<'_> {
-        let mut layers: Vec<LayerView<'_>> = NAMES.iter().zip(&self.channels).map(|(n, g)| LayerView::F32(n, g)).collect();
+        let mut layers: Vec<LayerView<'_>> =
+            NAMES.iter().zip(&self.channels).map(|(n, g)| LayerView::F32(n, g)).collect();
         for g in &self.channels[4..] {
             layers.push(LayerView::F32("category", g));
         }

@@ -46,7 +46,13 @@ pub struct ValueMapConfig {
 impl ValueMapConfig {
     /// VLFM's preset: 5 cm over 50 m, min confidence 0.25, decision threshold 0.35, weighted mean.
     pub fn vlfm(sensor: SensorSpec) -> Self {
-        Self { grid: GridSpec::centred(0.05, 50.0, Centring::Corner), sensor, min_confidence: 0.25, decision_threshold: 0.35, fusion: Fusion::WeightedMean }
+        Self {
+            grid: GridSpec::centred(0.05, 50.0, Centring::Corner),
+            sensor,
+            min_confidence: 0.25,
+            decision_threshold: 0.35,
+            fusion: Fusion::WeightedMean,
+        }
     }
 }
 
@@ -60,7 +66,12 @@ pub fn cone_confidence(phi: f32, hfov: f32, min_confidence: f32) -> f32 {
 }
 
 /// Fuses one cell: returns the new (value, confidence).
-pub fn fuse(fusion: Fusion, decision_threshold: f32, (v_old, c_old): (f32, f32), (v_new, c_new): (f32, f32)) -> (f32, f32) {
+pub fn fuse(
+    fusion: Fusion,
+    decision_threshold: f32,
+    (v_old, c_old): (f32, f32),
+    (v_new, c_new): (f32, f32),
+) -> (f32, f32) {
     match fusion {
         Fusion::WeightedMean => {
             let c_new = if c_new < decision_threshold && c_new < c_old { 0.0 } else { c_new };
@@ -71,11 +82,19 @@ pub fn fuse(fusion: Fusion, decision_threshold: f32, (v_old, c_old): (f32, f32),
             ((c_old * v_old + c_new * v_new) / s, (c_old * c_old + c_new * c_new) / s)
         }
         Fusion::MaxConfidence => {
-            if c_new > c_old { (v_new, c_new) } else { (v_old, c_old) }
+            if c_new > c_old {
+                (v_new, c_new)
+            } else {
+                (v_old, c_old)
+            }
         }
         Fusion::Replace => (v_new, c_new),
         Fusion::EqualWeighting => {
-            if c_old <= 0.0 { (v_new, 1.0) } else { ((v_old + v_new) / 2.0, 1.0) }
+            if c_old <= 0.0 {
+                (v_new, 1.0)
+            } else {
+                ((v_old + v_new) / 2.0, 1.0)
+            }
         }
     }
 }
@@ -93,7 +112,13 @@ pub struct ValueMap {
 impl ValueMap {
     /// An empty map.
     pub fn new(cfg: ValueMapConfig) -> Self {
-        Self { cfg, value: F32Grid::new(cfg.grid), confidence: F32Grid::new(cfg.grid), seen: BitGrid::new(cfg.grid), trajectory: Vec::new() }
+        Self {
+            cfg,
+            value: F32Grid::new(cfg.grid),
+            confidence: F32Grid::new(cfg.grid),
+            seen: BitGrid::new(cfg.grid),
+            trajectory: Vec::new(),
+        }
     }
 
     /// The cells this frame sees, with their cone confidence.
@@ -143,9 +168,16 @@ impl Mapper for ValueMap {
         &self.cfg.sensor
     }
 
-    fn update_geometry(&mut self, _rgb: &Rgb8, geo: &FrameGeometry, payload: &Payload<'_>) -> Result<UpdateStats, MapError> {
+    fn update_geometry(
+        &mut self,
+        _rgb: &Rgb8,
+        geo: &FrameGeometry,
+        payload: &Payload<'_>,
+    ) -> Result<UpdateStats, MapError> {
         let Payload::Score(score) = *payload else {
-            return Err(MapError::Payload("the value map needs Payload::Score (one image–query score per frame)".into()));
+            return Err(MapError::Payload(
+                "the value map needs Payload::Score (one image–query score per frame)".into(),
+            ));
         };
         if !score.is_finite() {
             return Err(MapError::Payload(format!("non-finite score {score}")));
@@ -153,7 +185,12 @@ impl Mapper for ValueMap {
         let mut stats = UpdateStats { points: geo.points.len(), ..Default::default() };
         for (c, conf) in self.frame_cone(geo) {
             let i = self.cfg.grid.index(c);
-            let (v, cf) = fuse(self.cfg.fusion, self.cfg.decision_threshold, (self.value.data[i], self.confidence.data[i]), (score, conf));
+            let (v, cf) = fuse(
+                self.cfg.fusion,
+                self.cfg.decision_threshold,
+                (self.value.data[i], self.confidence.data[i]),
+                (score, conf),
+            );
             let (v, cf) = (if v.is_nan() { 0.0 } else { v }, if cf.is_nan() { 0.0 } else { cf });
             self.value.data[i] = v;
             self.confidence.data[i] = cf;
@@ -178,9 +215,17 @@ impl Mapper for ValueMap {
 
     fn visualize_map(&self) -> Rgb8 {
         let mut canvas = crate::viz::Canvas::new(self.cfg.grid, &[&self.seen]);
-        let (lo, hi) = self.value.data.iter().zip(&self.seen.data).filter(|(_, s)| **s).fold((f32::MAX, f32::MIN), |(a, b), (v, _)| (a.min(*v), b.max(*v)));
+        let (lo, hi) = self
+            .value
+            .data
+            .iter()
+            .zip(&self.seen.data)
+            .filter(|(_, s)| **s)
+            .fold((f32::MAX, f32::MIN), |(a, b), (v, _)| (a.min(*v), b.max(*v)));
         let span = (hi - lo).max(1e-6);
-        canvas.paint(|c| (self.seen.get(c) == Some(true)).then(|| crate::viz::heat((self.value.get(c).unwrap_or(0.0) - lo) / span)));
+        canvas.paint(|c| {
+            (self.seen.get(c) == Some(true)).then(|| crate::viz::heat((self.value.get(c).unwrap_or(0.0) - lo) / span))
+        });
         canvas.path(&self.trajectory, [255, 255, 255]);
         canvas.finish()
     }
@@ -192,7 +237,10 @@ impl Mapper for ValueMap {
 
 impl GoalScorer for ValueMap {
     fn top_k(&self, k: usize) -> Vec<(Cell, (f32, f32), f32)> {
-        let mut v: Vec<(Cell, f32)> = (0..self.cfg.grid.len()).filter(|&i| self.seen.data[i]).map(|i| (self.cfg.grid.cell_at(i), self.value.data[i])).collect();
+        let mut v: Vec<(Cell, f32)> = (0..self.cfg.grid.len())
+            .filter(|&i| self.seen.data[i])
+            .map(|i| (self.cfg.grid.cell_at(i), self.value.data[i]))
+            .collect();
         v.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
         v.into_iter().take(k).map(|(c, s)| (c, self.cfg.grid.center(c), s)).collect()
     }

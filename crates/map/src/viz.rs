@@ -126,8 +126,18 @@ pub fn heat(t: f32) -> [u8; 3] {
 /// A distinct colour for class or id `i`.
 pub fn palette(i: usize) -> [u8; 3] {
     const P: [[u8; 3]; 12] = [
-        [230, 25, 75], [60, 180, 75], [255, 225, 25], [0, 130, 200], [245, 130, 48], [145, 30, 180],
-        [70, 240, 240], [240, 50, 230], [210, 245, 60], [250, 190, 212], [0, 128, 128], [170, 110, 40],
+        [230, 25, 75],
+        [60, 180, 75],
+        [255, 225, 25],
+        [0, 130, 200],
+        [245, 130, 48],
+        [145, 30, 180],
+        [70, 240, 240],
+        [240, 50, 230],
+        [210, 245, 60],
+        [250, 190, 212],
+        [0, 128, 128],
+        [170, 110, 40],
     ];
     P[i % P.len()]
 }
@@ -137,6 +147,7 @@ pub fn encode_png(img: &Rgb8) -> Vec<u8> {
     let mut out = Vec::new();
     let raw: Vec<u8> = img.data.iter().flat_map(|p| *p).collect();
     let enc = image::codecs::png::PngEncoder::new(&mut out);
-    image::ImageEncoder::write_image(enc, &raw, img.width, img.height, image::ExtendedColorType::Rgb8).expect("png of an in-memory image");
+    image::ImageEncoder::write_image(enc, &raw, img.width, img.height, image::ExtendedColorType::Rgb8)
+        .expect("png of an in-memory image");
     out
 }

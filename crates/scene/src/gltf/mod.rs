@@ -79,9 +79,13 @@ pub fn load_gltf_bytes(bytes: &[u8], file: &Path) -> Result<Asset> {
                         gltf::json::validation::Checked::Valid(s) => s.to_string(),
                         gltf::json::validation::Checked::Invalid => "?".to_string(),
                     };
-                    return Err(InputError::new(file, format!("meshes[{mi}].primitives[{pi}].attributes.{name}"), format!("an accessor index < {}", root.accessors.len()))
-                        .found(index.value())
-                        .into());
+                    return Err(InputError::new(
+                        file,
+                        format!("meshes[{mi}].primitives[{pi}].attributes.{name}"),
+                        format!("an accessor index < {}", root.accessors.len()),
+                    )
+                    .found(index.value())
+                    .into());
                 }
             }
         }

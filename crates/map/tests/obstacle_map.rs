@@ -1,0 +1,164 @@
+//! VLFM obstacle map against hand-computed expectations (mapping-methods.md §8.4).
+
+mod common;
+
+use common::*;
+use modnav_map::{Cell, FrontierSource, Mapper, ObstacleMap, ObstacleMapConfig, Payload};
+use std::collections::BTreeSet;
+use std::f32::consts::PI;
+
+const CAM_H: f32 = 0.88;
+
+fn update(m: &mut ObstacleMap, s: &modnav_map::SensorSpec, pose: modnav_map::CameraPose, boxes: &[Box3]) {
+    let (d, _) = render(s, &pose, boxes, true, 100.0);
+    m.update_map(&rgb(s), &d, &pose, &Payload::None).unwrap();
+}
+
+fn set_cells(g: &modnav_map::BitGrid) -> BTreeSet<(i32, i32)> {
+    g.data
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b)
+        .map(|(i, _)| {
+            let c = g.spec.cell_at(i);
+            (c.ix, c.iy)
+        })
+        .collect()
+}
+
+#[test]
+fn wall_at_2m_gives_exactly_the_predicted_cells() {
+    let s = sensor(160, 120, 79.0, 5.0);
+    let mut m = ObstacleMap::new(ObstacleMapConfig::vlfm_hm3d(s));
+    let wall = [Box3 { min: [2.02, -10.0, 0.0], max: [2.2, 10.0, 3.0], class: 0 }];
+    update(&mut m, &s, modnav_map::CameraPose::level(0.0, 0.0, CAM_H, 0.0), &wall);
+    // Every column hits the wall plane x = 2.02 at lateral y = −2.02·(u + 0.5 − W/2)/f, and some
+    // row of it lies in the 0.61–0.88 m band; the cell is (floor(x/0.05)+500, floor(y/0.05)+500).
+    let f = 80.0 / (79f32.to_radians() / 2.0).tan();
+    let expected: BTreeSet<(i32, i32)> = (0..160)
+        .map(|u| {
+            let y = -2.02 * ((u as f32 + 0.5) - 80.0) / f;
+            ((2.02f32 / 0.05).floor() as i32 + 500, (y / 0.05).floor() as i32 + 500)
+        })
+        .collect();
+    assert_eq!(set_cells(m.obstacles()), expected);
+}
+
+#[test]
+fn height_band_floor_and_single_cell_dilation() {
+    let s = sensor(160, 120, 79.0, 5.0);
+    let low = [Box3 { min: [1.5, -0.5, 0.0], max: [1.8, 0.5, 0.3], class: 0 }];
+    let mut m = ObstacleMap::new(ObstacleMapConfig::vlfm_hm3d(s));
+    update(&mut m, &s, modnav_map::CameraPose::level(0.0, 0.0, CAM_H, 0.0), &low);
+    assert_eq!(m.obstacles().count(), 0, "a 0.3 m box is below VLFM's 0.61 m band");
+    let mut m = ObstacleMap::new(ObstacleMapConfig::vlfm_hm3d(s));
+    update(&mut m, &s, modnav_map::CameraPose::level(0.0, 0.0, CAM_H, 0.0), &[]);
+    assert_eq!(m.obstacles().count(), 0, "floor only");
+    // A 2 cm pole inside one cell: one obstacle cell, a 7×7 (0.35 m) non-navigable block.
+    let pole = [Box3 { min: [2.01, 0.01, 0.0], max: [2.03, 0.03, 2.0], class: 0 }];
+    let mut m = ObstacleMap::new(ObstacleMapConfig::vlfm_hm3d(s));
+    assert_eq!(m.config().kernel(), 7);
+    update(&mut m, &s, modnav_map::CameraPose::level(0.0, 0.0, CAM_H, 0.0), &pole);
+    assert_eq!(set_cells(m.obstacles()), BTreeSet::from([(540, 500)]));
+    let blocked: BTreeSet<(i32, i32)> = m
+        .navigable()
+        .data
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| !**b)
+        .map(|(i, _)| {
+            let c = m.navigable().spec.cell_at(i);
+            (c.ix, c.iy)
+        })
+        .collect();
+    let block: BTreeSet<(i32, i32)> = (537..=543).flat_map(|x| (497..=503).map(move |y| (x, y))).collect();
+    assert_eq!(blocked, block);
+}
+
+fn look_around(m: &mut ObstacleMap, s: &modnav_map::SensorSpec, boxes: &[Box3]) {
+    for k in 0..12 {
+        update(m, s, modnav_map::CameraPose::level(0.0, 0.0, CAM_H, k as f32 * PI / 6.0), boxes);
+    }
+}
+
+#[test]
+fn closed_room_after_12_turns_has_no_frontier_and_the_interior_explored() {
+    let s = sensor(160, 120, 79.0, 5.0);
+    let mut m = ObstacleMap::new(ObstacleMapConfig::vlfm_hm3d(s));
+    look_around(&mut m, &s, &room(2.02, None));
+    assert!(m.frontiers().is_empty(), "{:?}", m.frontiers().len());
+    let spec = m.explored().spec;
+    let free = m.explored().data.iter().zip(&m.navigable().data).filter(|(e, n)| **e && **n).count() as f32
+        * spec.cell_m
+        * spec.cell_m;
+    // Interior minus the agent-radius buffer (kernel half-width 3.5 cells = 0.175 m) on each side.
+    let expected = (2.0 * 2.02 - 2.0 * 0.175f32).powi(2);
+    assert!((free - expected).abs() / expected < 0.05, "explored navigable {free} m² vs {expected} m²");
+    // Nothing outside the room is explored.
+    for (i, _) in m.explored().data.iter().enumerate().filter(|(_, b)| **b) {
+        let (x, y) = spec.center(spec.cell_at(i));
+        assert!(x.abs() < 2.15 && y.abs() < 2.15, "explored outside at ({x}, {y})");
+    }
+}
+
+#[test]
+fn room_with_a_doorway_has_one_frontier_beyond_the_door_on_its_axis() {
+    let s = sensor(160, 120, 79.0, 3.0);
+    let mut m = ObstacleMap::new(ObstacleMapConfig::vlfm_hm3d(s));
+    look_around(&mut m, &s, &room(2.02, Some(1.0)));
+    let f = m.frontiers();
+    assert_eq!(f.len(), 1, "{:?}", f.iter().map(|f| f.xy).collect::<Vec<_>>());
+    let (x, y) = f[0].xy;
+    // Seen through the door only: beyond the wall (x > 2.12), within max depth, and, the scene
+    // and the 12 headings being mirror-symmetric about y = 0, on the door's axis.
+    assert!(x > 2.12 && (x * x + y * y).sqrt() <= 3.0 + 0.05, "({x}, {y})");
+    assert!(y.abs() <= 0.05, "waypoint off the door axis: ({x}, {y})");
+}
+
+#[test]
+fn buffer_zone_and_open_space_quirks_behind_fidelity_switches() {
+    let s = sensor(160, 120, 79.0, 5.0);
+    // Agent 0.1 m from a wall (inside the 0.175 m buffer), looking along it.
+    let wall = [Box3 { min: [-5.0, 0.1, 0.0], max: [5.0, 0.2, 2.5], class: 0 }];
+    let pose = modnav_map::CameraPose::level(0.0, 0.0, CAM_H, 0.0);
+    let run = |fid: modnav_map::obstacle::Fidelity| {
+        let mut cfg = ObstacleMapConfig::vlfm_hm3d(s);
+        cfg.fidelity = fid;
+        let mut m = ObstacleMap::new(cfg);
+        // First see the wall from the side, then stand next to it.
+        update(&mut m, &s, modnav_map::CameraPose::level(0.0, -1.0, CAM_H, PI / 2.0), &wall);
+        let before = m.explored().count();
+        update(&mut m, &s, pose, &wall);
+        m.explored().count() - before
+    };
+    assert!(run(Default::default()) > 1000, "the fixed rule reveals the corridor ahead");
+    assert_eq!(run(modnav_map::obstacle::Fidelity { buffer_zone_reveals_nothing: true, ..Default::default() }), 0);
+    // Open space: VLFM reveals nothing without an obstacle in the cone; the fixed rule reveals the sector.
+    let open = |fid: modnav_map::obstacle::Fidelity| {
+        let mut cfg = ObstacleMapConfig::vlfm_hm3d(s);
+        cfg.fidelity = fid;
+        let mut m = ObstacleMap::new(cfg);
+        update(&mut m, &s, pose, &[]);
+        m.explored().count() as f32 * 0.0025
+    };
+    let sector = 0.5 * 79f32.to_radians() * 25.0;
+    let fixed = open(Default::default());
+    assert!((fixed - sector).abs() / sector < 0.05, "{fixed} m² vs sector {sector} m²");
+    assert_eq!(open(modnav_map::obstacle::Fidelity { explored_needs_obstacle: true, ..Default::default() }), 0.0);
+    let _ = Cell { ix: 0, iy: 0 };
+}
+
+#[test]
+fn out_of_map_points_are_counted_not_wrapped() {
+    let s = sensor(64, 48, 79.0, 50.0);
+    let mut cfg = ObstacleMapConfig::vlfm_hm3d(s);
+    cfg.grid = modnav_map::GridSpec::centred(0.05, 4.0, modnav_map::Centring::Corner);
+    let mut m = ObstacleMap::new(cfg);
+    let far = [Box3 { min: [10.0, -20.0, 0.0], max: [10.5, 20.0, 3.0], class: 0 }];
+    let (d, _) = render(&s, &modnav_map::CameraPose::level(0.0, 0.0, CAM_H, 0.0), &far, false, 100.0);
+    let st = m.update_map(&rgb(&s), &d, &modnav_map::CameraPose::level(0.0, 0.0, CAM_H, 0.0), &Payload::None).unwrap();
+    assert!(st.dropped_outside > 0);
+    assert_eq!(m.obstacles().count(), 0);
+    let png = modnav_map::viz::encode_png(&m.visualize_map());
+    assert!(png.starts_with(b"\x89PNG"));
+}

@@ -20,8 +20,8 @@ pub enum BenchCommand {
     Scene {
         /// Scene to load; without it a synthetic scene is generated (in a child process) first.
         scene: Option<PathBuf>,
-        /// Stage tessellation of the generated scene (21 gives over 1M triangles with 4 rooms).
-        #[arg(long, default_value_t = 21)]
+        /// Stage tessellation of the generated scene (60 gives over 1M triangles with 4 rooms).
+        #[arg(long, default_value_t = 60)]
         detail: u32,
         /// Loads to time.
         #[arg(long, default_value_t = 3)]

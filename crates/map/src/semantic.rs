@@ -230,3 +230,28 @@ impl Mapper for SemanticMap {
         serde_json::json!({"mapper": self.name(), "config": self.cfg, "depth": "metres (SemExp's 50+500·dn cm bug not reproduced)"})
     }
 }
+
+/// Turns a semantic-sensor image of instance ids into a class mask through `category_of`
+/// (instance id → class index, 1-based; ids it does not know map to 0 = no class).
+pub fn class_mask_from_instances(
+    instances: &modnav_core::SemanticU32,
+    category_of: &dyn Fn(u32) -> Option<u16>,
+) -> modnav_core::Image<u16> {
+    modnav_core::Image {
+        width: instances.width,
+        height: instances.height,
+        data: instances.data.iter().map(|id| if *id == 0 { 0 } else { category_of(*id).unwrap_or(0) }).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn instance_ids_map_to_classes() {
+        let ids = modnav_core::SemanticU32::from_vec(3, 1, vec![0, 7, 9]).unwrap();
+        let m = class_mask_from_instances(&ids, &|id| (id == 7).then_some(4));
+        assert_eq!(m.data, vec![0, 4, 0]);
+    }
+}

@@ -194,3 +194,58 @@ fn obj_with_mtl_loads_and_bad_obj_is_named() {
     let e = err_of(load_scene(&dir.path().join("bad.obj"), None).map(|s| s.triangle_count()));
     assert!(e.contains("bad.obj"), "{e}");
 }
+
+#[test]
+fn gltf_with_external_buffer_and_texture_loads() {
+    // A .gltf whose buffer and PNG texture are separate files (the loader resolves them next to it).
+    let dir = tempfile::tempdir().unwrap();
+    let pos: Vec<f32> = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0];
+    let uv: Vec<f32> = vec![0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+    let mut bin: Vec<u8> = pos.iter().chain(&uv).flat_map(|f| f.to_le_bytes()).collect();
+    bin.extend([0u16, 1, 2, 0].iter().flat_map(|i| i.to_le_bytes()));
+    std::fs::write(dir.path().join("tri data.bin"), &bin).unwrap();
+    let mut png = Vec::new();
+    image::RgbImage::from_pixel(2, 2, image::Rgb([10, 200, 30]))
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    std::fs::write(dir.path().join("tex.png"), &png).unwrap();
+    let j = json!({
+        "asset": {"version": "2.0"},
+        "scene": 0, "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "translation": [5.0, 0.0, 0.0]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "baseColorFactor": [1.0, 0.5, 1.0, 1.0]}}],
+        "textures": [{"source": 0}], "images": [{"uri": "tex.png"}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, -1.0], "max": [1.0, 0.0, 0.0]},
+            {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"},
+            {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}
+        ],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24}, {"buffer": 0, "byteOffset": 60, "byteLength": 6}],
+        "buffers": [{"uri": "tri%20data.bin", "byteLength": 68}]
+    });
+    std::fs::write(dir.path().join("tri.gltf"), serde_json::to_vec(&j).unwrap()).unwrap();
+    let a = load_asset(&dir.path().join("tri.gltf")).unwrap();
+    assert_eq!(a.triangle_count(), 1);
+    assert_eq!(a.bounds().min.x, 5.0);
+    let t = &a.textures[a.materials[a.meshes[0].material].base_color_texture.unwrap()];
+    assert_eq!((t.width, &t.rgba8[..4]), (2, &[10u8, 200, 30, 255][..]));
+    assert_eq!(a.materials[0].base_color, [1.0, 0.5, 1.0, 1.0]);
+    // Remove the texture: the material falls back to its colour with a warning naming the image.
+    std::fs::remove_file(dir.path().join("tex.png")).unwrap();
+    let a = load_asset(&dir.path().join("tri.gltf")).unwrap();
+    assert!(a.textures.is_empty() && a.warnings.iter().any(|w| w.contains("images[0]")), "{:?}", a.warnings);
+}
+
+#[test]
+fn objects_csv_columns_are_read_by_header_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("objects.csv");
+    std::fs::write(&p, "super_category,main_category,isArticulatable,name,id\nfurniture,chair,False,\"Chair: red, with arms\",abc123\n").unwrap();
+    let rows = modnav_scene::habitat::semantics::read_objects_csv(&p).unwrap();
+    assert_eq!(rows["abc123"].main_category, "chair");
+    assert_eq!(rows["abc123"].name, "Chair: red, with arms");
+    std::fs::write(&p, "name,main_category\nx,y\n").unwrap();
+    let e = err_of(modnav_scene::habitat::semantics::read_objects_csv(&p));
+    assert!(e.contains("objects.csv") && e.contains("`id`"), "{e}");
+}

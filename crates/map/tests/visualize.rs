@@ -58,7 +58,7 @@ fn pictures_show_each_layer_in_the_right_place() {
     // Obstacles (black), frontier (red) and waypoint (magenta) are drawn; the frontier lies beyond
     // the door at +x, i.e. in the top part of the picture.
     assert!(has(&oi, [20, 20, 20]) > 100);
-    let red_rows: Vec<u32> = (0..oi.height).filter(|y| oi.row(*y).iter().any(|p| *p == [220, 40, 40])).collect();
+    let red_rows: Vec<u32> = (0..oi.height).filter(|y| oi.row(*y).contains(&[220, 40, 40])).collect();
     assert!(!red_rows.is_empty());
     assert!(*red_rows.last().unwrap() < oi.height / 3, "frontier should be near the top (x forward is up)");
     assert!(has(&oi, [200, 0, 200]) > 0);

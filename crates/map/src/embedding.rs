@@ -335,6 +335,20 @@ impl EmbeddingGridMap {
         acc
     }
 
+    /// One similarity grid per query vector in use (text first, then images, as the mode selects):
+    /// `(cell, cosine)` for every embedded cell. [`EmbeddingGridMap::scores`] reduces them.
+    pub fn similarity_grids(&self) -> Vec<Vec<(Cell, f32)>> {
+        let Some(q) = &self.query else { return Vec::new() };
+        let mut vectors: Vec<&Vec<f32>> = Vec::new();
+        if matches!(q.mode, QueryMode::Text | QueryMode::Both) || q.reduction == Reduction::Hybrid {
+            vectors.extend(q.text.as_ref());
+        }
+        if matches!(q.mode, QueryMode::Image | QueryMode::Both) || q.reduction == Reduction::Hybrid {
+            vectors.extend(q.images.iter());
+        }
+        vectors.iter().map(|v| self.cells.iter().map(|(c, e)| (*c, cosine(v, &e.emb))).collect()).collect()
+    }
+
     /// Per-cell scores for the current query (empty without a query).
     pub fn scores(&self) -> Vec<(Cell, f32)> {
         let Some(q) = &self.query else { return Vec::new() };

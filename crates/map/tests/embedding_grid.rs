@@ -90,6 +90,10 @@ fn reductions_on_orthogonal_one_hot_embeddings() {
         m.top_k(1)[0].2
     };
     assert!((score(&mut m, QueryMode::Both, Reduction::Mean) - (2.0 * h) / 3.0).abs() < 1e-6);
+    // One similarity grid per query vector: text, image 1, image 2.
+    let grids = m.similarity_grids();
+    assert_eq!(grids.len(), 3);
+    assert!((grids[0][0].1 - h).abs() < 1e-6 && (grids[1][0].1 - h).abs() < 1e-6 && grids[2][0].1.abs() < 1e-6);
     assert!((score(&mut m, QueryMode::Text, Reduction::Mean) - h).abs() < 1e-6);
     assert!((score(&mut m, QueryMode::Image, Reduction::Mean) - h / 2.0).abs() < 1e-6);
     // Harmonic with a zero similarity: the guard floors it at 1e-6, giving 3/(2√2 + 1e6) ≈ 3e-6.

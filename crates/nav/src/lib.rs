@@ -1,0 +1,68 @@
+//! The navigable surface of a scene, built with parry3d from the scene's triangles, and the
+//! queries every ObjectNav metric needs: snapping, navigability, islands, seeded random points,
+//! any-angle geodesic distances and paths (point to point and to many goals), and `try_step`.
+//!
+//! * [`NavSettings`] — habitat-sim's NavMeshSettings (names, defaults, JSON).
+//! * [`NavMesh::build`] — heightfield voxelisation ([`heightfield`]), walkable spans, filters,
+//!   links, erosion by the agent radius, small pieces dropped, islands ([`navmesh`]).
+//! * [`Navigator`] — a navmesh with its corner visibility graph: [`Navigator::geodesic_distance`],
+//!   [`Navigator::geodesic_distance_to_any`], [`Navigator::find_path`] ([`query`]).
+
+pub mod heightfield;
+pub mod navmesh;
+pub mod query;
+pub mod settings;
+
+pub use navmesh::{NavMesh, Node};
+pub use query::{CornerGraph, Path};
+pub use settings::NavSettings;
+
+use glam::Vec3;
+
+/// Why a navmesh could not be built or queried.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NavError {
+    /// Bad settings.
+    #[error("navmesh settings: {0}")]
+    Settings(String),
+    /// The scene has no navigable surface with these settings.
+    #[error("no navigable surface: {0}")]
+    NoSurface(String),
+}
+
+/// FNV-1a 64-bit hash (stable across runs and platforms).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// A navmesh and its corner visibility graph, ready for geodesic queries.
+#[derive(Debug, Clone)]
+pub struct Navigator {
+    /// The navigable surface.
+    pub mesh: NavMesh,
+    /// The corner visibility graph.
+    pub graph: CornerGraph,
+}
+
+impl Navigator {
+    /// Wraps a navmesh, building its visibility graph.
+    pub fn new(mesh: NavMesh) -> Self {
+        let graph = mesh.corner_graph();
+        Self { mesh, graph }
+    }
+
+    /// Geodesic distance between `a` and `b` (both snapped first); infinity when unreachable.
+    pub fn geodesic_distance(&self, a: Vec3, b: Vec3) -> f32 {
+        self.find_path(a, b).length
+    }
+
+    /// Geodesic distance from `a` to the nearest of `goals`; infinity when none is reachable.
+    pub fn geodesic_distance_to_any(&self, a: Vec3, goals: &[Vec3]) -> f32 {
+        self.mesh.shortest_path_to_any(&self.graph, a, goals).0.length
+    }
+
+    /// The shortest path from `a` to `b` as a world polyline (endpoints snapped, as habitat-sim's `find_path`).
+    pub fn find_path(&self, a: Vec3, b: Vec3) -> Path {
+        self.mesh.shortest_path_to_any(&self.graph, a, &[b]).0
+    }
+}

@@ -7,6 +7,20 @@ use std::time::Instant;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
+    /// Navmesh build time and memory, and geodesic queries per second.
+    Nav {
+        /// Scenes to measure (any format `scene info` takes); without any, a generated apartment.
+        scenes: Vec<PathBuf>,
+        /// Point-to-point queries to time.
+        #[arg(long, default_value_t = 2000)]
+        queries: usize,
+        /// Goal points per multi-goal query.
+        #[arg(long, default_value_t = 1000)]
+        goals: usize,
+        /// ObjectNav agent (radius 0.18, height 0.88) instead of habitat-sim's defaults.
+        #[arg(long)]
+        objectnav: bool,
+    },
     /// Mapper `update_map` time per frame at 256×256 and 640×480, and IMPRINT memory over 50 m.
     Map {
         /// Frames per mapper and resolution.
@@ -42,8 +56,79 @@ pub fn peak_rss() -> Option<u64> {
 pub fn run(cmd: BenchCommand) -> Result<()> {
     match cmd {
         BenchCommand::Map { frames, dim } => bench_map(frames, dim),
+        BenchCommand::Nav { scenes, queries, goals, objectnav } => bench_nav(scenes, queries, goals, objectnav),
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
     }
+}
+
+fn bench_nav(mut scenes: Vec<PathBuf>, queries: usize, goals: usize, objectnav: bool) -> Result<()> {
+    use modnav_core::Rng;
+    use modnav_nav::{NavMesh, NavSettings, Navigator};
+    use rayon::prelude::*;
+    if scenes.is_empty() {
+        let dir = std::env::temp_dir().join("modnav-bench-nav");
+        let r = modnav_scene::synth::generate(
+            &modnav_scene::synth::GenOptions { seed: 0, rooms: 4, floors: 1, detail: 1 },
+            &dir,
+        )?;
+        scenes.push(r.scene_instance);
+    }
+    let settings = if objectnav {
+        NavSettings::objectnav()
+    } else {
+        NavSettings { include_static_objects: true, ..NavSettings::default() }
+    };
+    println!("| scene | triangles | load | navmesh build | visibility graph | cells / corners / islands | navmesh memory | p2p queries/s (1 thread) | p2p queries/s (2 threads) | to-{goals}-goals queries/s |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for scene in scenes {
+        let t = Instant::now();
+        let s = modnav_scene::load_scene(&scene, None)?;
+        let load = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let mesh = NavMesh::build(&s, &settings)?;
+        let build = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let nav = Navigator::new(mesh);
+        let graph = t.elapsed().as_secs_f64();
+        let mut rng = Rng::new(1);
+        let pts: Vec<_> = (0..queries * 2)
+            .map(|_| nav.mesh.random_navigable_point(&mut rng, Some(0)).expect("navigable point"))
+            .collect();
+        let t = Instant::now();
+        let mut finite = 0;
+        for q in pts.chunks(2) {
+            finite += nav.geodesic_distance(q[0], q[1]).is_finite() as usize;
+        }
+        let qps1 = queries as f64 / t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let par: usize = pts.par_chunks(2).map(|q| nav.geodesic_distance(q[0], q[1]).is_finite() as usize).sum();
+        let qps2 = queries as f64 / t.elapsed().as_secs_f64();
+        assert_eq!(par, finite);
+        let goal_pts: Vec<_> =
+            (0..goals).map(|_| nav.mesh.random_navigable_point(&mut rng, Some(0)).expect("navigable point")).collect();
+        let n_multi = (queries / 20).max(10);
+        let t = Instant::now();
+        for q in pts.iter().take(n_multi) {
+            let _ = nav.geodesic_distance_to_any(*q, &goal_pts);
+        }
+        let qpsm = n_multi as f64 / t.elapsed().as_secs_f64();
+        println!(
+            "| {} | {} | {:.2} s | {:.2} s | {:.2} s | {} / {} / {} | {:.1} MiB | {:.0} | {:.0} | {:.0} |",
+            scene.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+            s.triangle_count(),
+            load,
+            build,
+            graph,
+            nav.mesh.nodes.len(),
+            nav.graph.corners.len(),
+            nav.mesh.num_islands(),
+            nav.mesh.heap_bytes() as f64 / 1048576.0,
+            qps1,
+            qps2,
+            qpsm
+        );
+    }
+    Ok(())
 }
 
 fn bench_map(frames: usize, dim: usize) -> Result<()> {

@@ -9,6 +9,7 @@
 //!   [`Navigator::geodesic_distance_to_any`], [`Navigator::find_path`] ([`query`]).
 
 pub mod heightfield;
+pub mod io;
 pub mod navmesh;
 pub mod query;
 pub mod settings;

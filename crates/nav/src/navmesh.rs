@@ -318,11 +318,10 @@ impl NavMesh {
             }
         }
         // A diagonal link survives only while both orthogonal steps do.
-        for i in 0..links.len() {
-            for d in 4..8 {
-                let (dx, dz) = DIRS[d];
-                if links[i][if dx > 0 { 0 } else { 2 }] == NONE || links[i][if dz > 0 { 1 } else { 3 }] == NONE {
-                    links[i][d] = NONE;
+        for l in &mut links {
+            for (d, &(dx, dz)) in DIRS.iter().enumerate().skip(4) {
+                if l[if dx > 0 { 0 } else { 2 }] == NONE || l[if dz > 0 { 1 } else { 3 }] == NONE {
+                    l[d] = NONE;
                 }
             }
         }

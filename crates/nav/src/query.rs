@@ -35,6 +35,14 @@ impl Ord for Item {
     }
 }
 
+/// Whether a shortest path can leave (or reach) a corner whose missing diagonal is `diag` along
+/// `dir`: the line must be tangent to the blocked cell, i.e. not point into its quadrant nor
+/// straight away from it.
+pub fn taut(diag: (i8, i8), dir: Vec3) -> bool {
+    let (a, b) = (dir.x * diag.0 as f32, dir.z * diag.1 as f32);
+    !((a > 1e-6 && b > 1e-6) || (a < -1e-6 && b < -1e-6))
+}
+
 /// The visibility graph over corner cells, built once per navmesh.
 #[derive(Debug, Clone, Default)]
 pub struct CornerGraph {
@@ -43,6 +51,8 @@ pub struct CornerGraph {
     /// Corner vertices: each corner cell's outer corner towards its missing diagonal neighbour
     /// (1 mm inside the cell), i.e. a vertex of the navigable region's boundary.
     pub points: Vec<Vec3>,
+    /// The missing diagonal (dx, dz) of each corner.
+    pub diag: Vec<(i8, i8)>,
     /// Adjacency: (corner index, 3-D length).
     pub edges: Vec<Vec<(u32, f32)>>,
 }
@@ -146,7 +156,15 @@ impl NavMesh {
         let mut len = 0f32;
         let mut t_prev = 0f32;
         let seg = (dx * dx + dz * dz).sqrt() * cs;
-        let dir_of = |sx: i32, sz: i32| DIRS.iter().position(|&d| d == (sx, sz)).expect("direction");
+        // Link directions of an x step, a z step and a diagonal step (see `DIRS`).
+        let dir_x = if step_x > 0 { 0 } else { 2 };
+        let dir_z = if step_z > 0 { 1 } else { 3 };
+        let dir_d = match (step_x > 0, step_z > 0) {
+            (true, true) => 4,
+            (false, true) => 5,
+            (false, false) => 6,
+            (true, false) => 7,
+        };
         // Walk cell crossings until the end point (crossings at t ≥ 1 lie beyond it).
         loop {
             let t = tmx.min(tmz);
@@ -157,13 +175,13 @@ impl NavMesh {
                 // Through a cell corner: the diagonal link requires both orthogonal cells.
                 tmx += dtx;
                 tmz += dtz;
-                dir_of(step_x, step_z)
+                dir_d
             } else if tmx < tmz {
                 tmx += dtx;
-                dir_of(step_x, 0)
+                dir_x
             } else {
                 tmz += dtz;
-                dir_of(0, step_z)
+                dir_z
             };
             let next = self.links[node as usize][dir];
             if next == NONE {
@@ -201,12 +219,14 @@ impl NavMesh {
     pub fn corner_graph(&self) -> CornerGraph {
         let mut corners = Vec::new();
         let mut pts = Vec::new();
+        let mut diag = Vec::new();
         let cs = self.settings.cell_size;
         let inset = cs * 0.5 - 1e-3;
         for (i, l) in self.links.iter().enumerate() {
             for (d, &(dx, dz)) in DIRS.iter().enumerate().skip(4) {
                 if l[d] == NONE && l[if dx > 0 { 0 } else { 2 }] != NONE && l[if dz > 0 { 1 } else { 3 }] != NONE {
                     corners.push(i as u32);
+                    diag.push((dx as i8, dz as i8));
                     pts.push(self.node_point(i as u32) + Vec3::new(dx as f32 * inset, 0.0, dz as f32 * inset));
                 }
             }
@@ -220,6 +240,11 @@ impl NavMesh {
                     if i == j || self.island[corners[i] as usize] != self.island[corners[j] as usize] {
                         continue;
                     }
+                    // Only taut edges can lie on a shortest path: the line must be tangent to the
+                    // obstacle at both ends.
+                    if !taut(diag[i], pts[j] - pts[i]) || !taut(diag[j], pts[i] - pts[j]) {
+                        continue;
+                    }
                     if let Some((end, len)) = self.line_of_sight(pts[i], corners[i], pts[j]) {
                         if self.reached(end, pts[j], corners[j]) {
                             out.push((j as u32, len));
@@ -229,97 +254,136 @@ impl NavMesh {
                 out
             })
             .collect();
-        CornerGraph { corners, points: pts, edges }
+        CornerGraph { corners, points: pts, diag, edges }
     }
 
-    /// Shortest path from `a` to the nearest of `goals` (points snapped first); `graph` from [`NavMesh::corner_graph`].
+    /// Shortest path from `a` to the nearest of `goals` (points snapped first), with the index of
+    /// that goal; `graph` from [`NavMesh::corner_graph`]. Goals are visited in increasing Euclidean
+    /// lower bound and skipped once they cannot beat the best path (as habitat-sim's
+    /// `MultiGoalShortestPath`); the corner graph is searched with A* (Dijkstra for many goals),
+    /// checking the start's and goals' lines of sight lazily.
     pub fn shortest_path_to_any(&self, graph: &CornerGraph, a: Vec3, goals: &[Vec3]) -> (Path, Option<usize>) {
         let unreachable = (Path { length: f32::INFINITY, points: Vec::new() }, None);
         let Some((pa, na)) = self.snap(a) else { return unreachable };
-        let snapped: Vec<Option<(Vec3, u32)>> = goals.iter().map(|g| self.snap(*g)).collect();
-        // Goals in increasing Euclidean lower bound; skip those that cannot beat the best.
-        let mut order: Vec<usize> = (0..goals.len())
-            .filter(|&k| snapped[k].is_some_and(|(_, n)| self.island[n as usize] == self.island[na as usize]))
+        let isl = self.island[na as usize];
+        let mut targets: Vec<(f32, usize, Vec3, u32)> = goals
+            .iter()
+            .enumerate()
+            .filter_map(|(k, g)| {
+                self.snap(*g)
+                    .filter(|(_, n)| self.island[*n as usize] == isl)
+                    .map(|(p, n)| ((p - pa).length(), k, p, n))
+            })
             .collect();
-        order.sort_by(|&x, &y| {
-            (snapped[x].unwrap().0 - pa).length().total_cmp(&(snapped[y].unwrap().0 - pa).length()).then(x.cmp(&y))
-        });
-        let mut best: (Path, Option<usize>) = unreachable;
-        let mut from_start: Option<Vec<f32>> = None;
-        let mut parent: Vec<u32> = Vec::new();
-        for k in order {
-            let (pg, ng) = snapped[k].unwrap();
-            if (pg - pa).length() >= best.0.length {
+        targets.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        if targets.is_empty() {
+            return unreachable;
+        }
+        let mut best_len = f32::INFINITY;
+        let mut best: Option<(usize, Vec<Vec3>)> = None;
+        for &(e, k, pg, ng) in &targets {
+            if e >= best_len {
                 break;
             }
             if let Some((end, len)) = self.line_of_sight(pa, na, pg) {
-                if self.reached(end, pg, ng) {
-                    if len < best.0.length {
-                        best = (Path { length: len, points: vec![pa, pg] }, Some(k));
+                if self.reached(end, pg, ng) && len < best_len {
+                    best_len = len;
+                    best = Some((k, vec![pa, pg]));
+                }
+            }
+        }
+        let n = graph.corners.len();
+        let single = targets.len() <= 8;
+        let h = |c: usize| {
+            if single {
+                targets.iter().map(|t| (t.2 - graph.points[c]).length()).fold(f32::INFINITY, f32::min)
+            } else {
+                0.0
+            }
+        };
+        let mut dist = vec![f32::INFINITY; n];
+        let mut parent = vec![NONE; n];
+        let mut settled = vec![false; n];
+        let mut start_checked = vec![false; n];
+        // Heap items: (key, corner·2 + lazy). A lazy item stands for the unverified start edge,
+        // keyed by its Euclidean lower bound.
+        let lazy_items: Vec<Item> = (0..n)
+            .filter(|&c| self.island[graph.corners[c] as usize] == isl)
+            .map(|c| Item((graph.points[c] - pa).length() + h(c), (c as u32) * 2 + 1))
+            .filter(|it| it.0 < best_len)
+            .collect();
+        let mut heap = BinaryHeap::from(lazy_items);
+        while let Some(Item(f, code)) = heap.pop() {
+            if f >= best_len {
+                break;
+            }
+            let (c, lazy) = ((code / 2) as usize, code % 2 == 1);
+            if settled[c] {
+                continue;
+            }
+            if lazy {
+                if start_checked[c] {
+                    continue;
+                }
+                start_checked[c] = true;
+                let p = graph.points[c];
+                if !taut(graph.diag[c], pa - p) {
+                    continue;
+                }
+                if let Some((end, len)) = self.line_of_sight(pa, na, p) {
+                    if self.reached(end, p, graph.corners[c]) && len < dist[c] {
+                        dist[c] = len;
+                        parent[c] = NONE;
+                        heap.push(Item(len + h(c), (c as u32) * 2));
+                    }
+                }
+                continue;
+            }
+            if f - h(c) > dist[c] + 1e-5 {
+                continue;
+            }
+            settled[c] = true;
+            let dc = dist[c];
+            let pc = graph.points[c];
+            for &(e, k, pg, ng) in &targets {
+                if dc + (pg - pc).length() >= best_len {
+                    if e > best_len {
+                        break;
                     }
                     continue;
                 }
-            }
-            // Dijkstra from the start over the corner graph, once.
-            let dist = from_start.get_or_insert_with(|| {
-                let (d, p) = self.dijkstra(graph, pa, na);
-                parent = p;
-                d
-            });
-            for (ci, &c) in graph.corners.iter().enumerate() {
-                let dc = dist[ci];
-                let pc = graph.points[ci];
-                if !dc.is_finite() || dc + (pg - pc).length() >= best.0.length {
+                if !taut(graph.diag[c], pg - pc) {
                     continue;
                 }
-                if let Some((end, len)) = self.line_of_sight(pc, c, pg) {
-                    if self.reached(end, pg, ng) && dc + len < best.0.length {
+                if let Some((end, len)) = self.line_of_sight(pc, graph.corners[c], pg) {
+                    if self.reached(end, pg, ng) && dc + len < best_len {
+                        best_len = dc + len;
                         let mut pts = vec![pg];
-                        let mut cur = ci as u32;
+                        let mut cur = c as u32;
                         while cur != NONE {
                             pts.push(graph.points[cur as usize]);
                             cur = parent[cur as usize];
                         }
                         pts.push(pa);
                         pts.reverse();
-                        best = (Path { length: dc + len, points: pts }, Some(k));
+                        best = Some((k, pts));
                     }
                 }
             }
-        }
-        best
-    }
-
-    fn dijkstra(&self, graph: &CornerGraph, pa: Vec3, na: u32) -> (Vec<f32>, Vec<u32>) {
-        let n = graph.corners.len();
-        let mut dist = vec![f32::INFINITY; n];
-        let mut parent = vec![NONE; n];
-        let mut heap = BinaryHeap::new();
-        for (ci, &c) in graph.corners.iter().enumerate() {
-            if self.island[c as usize] != self.island[na as usize] {
-                continue;
-            }
-            if let Some((end, len)) = self.line_of_sight(pa, na, graph.points[ci]) {
-                if self.reached(end, graph.points[ci], c) && len < dist[ci] {
-                    dist[ci] = len;
-                    heap.push(Item(len, ci as u32));
+            for &(v, w) in &graph.edges[c] {
+                let v = v as usize;
+                let nd = dc + w;
+                if !settled[v] && nd < dist[v] && nd + h(v) < best_len {
+                    dist[v] = nd;
+                    parent[v] = c as u32;
+                    heap.push(Item(nd + h(v), (v as u32) * 2));
                 }
             }
         }
-        while let Some(Item(d, u)) = heap.pop() {
-            if d > dist[u as usize] {
-                continue;
-            }
-            for &(v, w) in &graph.edges[u as usize] {
-                let nd = d + w;
-                if nd < dist[v as usize] {
-                    dist[v as usize] = nd;
-                    parent[v as usize] = u;
-                    heap.push(Item(nd, v));
-                }
-            }
+        match best {
+            Some((k, points)) => (Path { length: best_len, points }, Some(k)),
+            None => unreachable,
         }
-        (dist, parent)
     }
 
     /// `try_step(from, to)`: where the agent ends when moving straight from `from` towards `to`.

@@ -197,11 +197,19 @@ fn layout(opts: &GenOptions, rng: &mut Rng) -> (Vec<Room>, Stage, Vec<[f32; 5]>,
                 };
                 rooms.push(room);
                 st.floor.aabox(Vec3::new(room.x0, y - 0.1, room.z0), Vec3::new(room.x1, y, room.z1), k);
-                st.ceiling.aabox(
-                    Vec3::new(room.x0, y + CEILING, room.z0),
-                    Vec3::new(room.x1, y + STOREY - 0.001, room.z1),
-                    k,
-                );
+                if level + 1 < floors {
+                    // Under another storey: the ceiling is that storey's slab.
+                    st.ceiling.aabox(
+                        Vec3::new(room.x0, y + CEILING, room.z0),
+                        Vec3::new(room.x1, y + STOREY - 0.1, room.z1),
+                        k,
+                    );
+                } else {
+                    // Top storey: a single downward-facing ceiling, as HSSD stages have, so the
+                    // roof is not a walkable surface.
+                    let (u, v) = (Vec3::new(room.x1 - room.x0, 0.0, 0.0), Vec3::new(0.0, 0.0, room.z1 - room.z0));
+                    st.ceiling.quad(Vec3::new(room.x0, y + CEILING, room.z0), u, v, k);
+                }
                 // East edge (x = x1) and south edge (z = z1): interior with a door, or exterior.
                 let east_inner = c + 1 < cols && occupied(c + 1, r);
                 let holes = if east_inner {
@@ -289,7 +297,12 @@ fn layout(opts: &GenOptions, rng: &mut Rng) -> (Vec<Room>, Stage, Vec<[f32; 5]>,
             &[],
             k,
         );
-        st.ceiling.aabox(Vec3::new(0.0, 2.0 * STOREY - 0.2, z0), Vec3::new(w_total, 2.0 * STOREY - 0.1, z1), k);
+        st.ceiling.quad(
+            Vec3::new(0.0, 2.0 * STOREY - 0.2, z0),
+            Vec3::new(w_total, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, z1 - z0),
+            k,
+        );
         // The gap between storeys above the corridor's inner wall.
         wall(&mut st.walls, Wall { along_z: false, at: z1, from: 0.0, to: w_total, y0: CEILING, y1: STOREY }, &[], k);
     }

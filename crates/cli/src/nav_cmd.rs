@@ -1,0 +1,245 @@
+//! `modnav nav build|query|show|export`.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use modnav_nav::{io, NavMesh, NavSettings, Navigator};
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Settings flags shared by every nav subcommand.
+#[derive(Args, Clone)]
+pub struct SettingsArgs {
+    /// habitat-sim NavMeshSettings JSON to start from (default: habitat-sim's defaults).
+    #[arg(long)]
+    settings: Option<PathBuf>,
+    /// Agent radius (m).
+    #[arg(long)]
+    agent_radius: Option<f32>,
+    /// Agent height (m).
+    #[arg(long)]
+    agent_height: Option<f32>,
+    /// Max climb (m).
+    #[arg(long)]
+    max_climb: Option<f32>,
+    /// Max slope (degrees).
+    #[arg(long)]
+    max_slope: Option<f32>,
+    /// Cell size (m).
+    #[arg(long)]
+    cell_size: Option<f32>,
+    /// Leave STATIC objects out of the navmesh (they are in by default, as for HSSD ObjectNav).
+    #[arg(long)]
+    no_static_objects: bool,
+    /// The dataset config of a scene instance (default: found by walking up).
+    #[arg(long)]
+    dataset: Option<PathBuf>,
+    /// Navmesh cache folder (default: $MODNAV_CACHE/navmesh or ~/.cache/modnav/navmesh).
+    #[arg(long)]
+    cache: Option<PathBuf>,
+    /// Build without reading or writing the cache.
+    #[arg(long)]
+    no_cache: bool,
+}
+
+impl SettingsArgs {
+    fn settings(&self) -> Result<NavSettings> {
+        let mut s = match &self.settings {
+            Some(p) => {
+                NavSettings::from_json(&std::fs::read(p).with_context(|| format!("reading {}", p.display()))?, p)?
+            }
+            None => NavSettings::default(),
+        };
+        s.include_static_objects = !self.no_static_objects;
+        if let Some(v) = self.agent_radius {
+            s.agent_radius = v;
+        }
+        if let Some(v) = self.agent_height {
+            s.agent_height = v;
+        }
+        if let Some(v) = self.max_climb {
+            s.agent_max_climb = v;
+        }
+        if let Some(v) = self.max_slope {
+            s.agent_max_slope = v;
+        }
+        if let Some(v) = self.cell_size {
+            s.cell_size = v;
+        }
+        s.validate()?;
+        Ok(s)
+    }
+
+    fn load(&self, scene: &std::path::Path) -> Result<(modnav_scene::Scene, NavMesh, bool)> {
+        let s = modnav_scene::load_scene(scene, self.dataset.as_deref())?;
+        let settings = self.settings()?;
+        let (nm, cached) = if self.no_cache {
+            (NavMesh::build(&s, &settings)?, false)
+        } else {
+            io::load_or_build(&s, &settings, &self.cache.clone().unwrap_or_else(io::default_cache_dir))?
+        };
+        Ok((s, nm, cached))
+    }
+}
+
+#[derive(Subcommand)]
+pub enum NavCommand {
+    /// Build (or load from the cache) a scene's navmesh and print a summary.
+    Build {
+        /// Scene (.glb/.gltf/.obj or .scene_instance.json).
+        scene: PathBuf,
+        /// Also write the navmesh file here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        s: SettingsArgs,
+    },
+    /// Geodesic distance and path between two points (snapped first), or --is-navigable / --snap.
+    Query {
+        /// Scene.
+        scene: PathBuf,
+        /// Start x,y,z.
+        #[arg(long, value_parser = parse_point)]
+        from: Option<[f32; 3]>,
+        /// End x,y,z.
+        #[arg(long, value_parser = parse_point)]
+        to: Option<[f32; 3]>,
+        /// Is this point navigable?
+        #[arg(long, value_parser = parse_point)]
+        is_navigable: Option<[f32; 3]>,
+        /// Snap this point to the navmesh.
+        #[arg(long, value_parser = parse_point)]
+        snap: Option<[f32; 3]>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        s: SettingsArgs,
+    },
+    /// Draw the navmesh top-down (islands in colours, geometry in grey, 1 m scale bar).
+    Show {
+        /// Scene.
+        scene: PathBuf,
+        /// PNG to write.
+        #[arg(long)]
+        png: PathBuf,
+        /// Pixels per metre.
+        #[arg(long, default_value_t = 40.0)]
+        px_per_m: f32,
+        #[command(flatten)]
+        s: SettingsArgs,
+    },
+    /// Export the navigable surface as .obj or .glb.
+    Export {
+        /// Scene.
+        scene: PathBuf,
+        /// Output .obj or .glb.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        s: SettingsArgs,
+    },
+}
+
+fn parse_point(s: &str) -> Result<[f32; 3], String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("expected x,y,z: {e}"))?;
+    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+        return Err(format!("expected three finite numbers x,y,z, got {s:?}"));
+    }
+    Ok([v[0], v[1], v[2]])
+}
+
+fn arr(v: glam::Vec3) -> [f32; 3] {
+    v.to_array()
+}
+
+pub fn run(cmd: NavCommand) -> Result<()> {
+    match cmd {
+        NavCommand::Build { scene, out, s } => {
+            let t = Instant::now();
+            let (sc, nm, cached) = s.load(&scene)?;
+            let secs = t.elapsed().as_secs_f64();
+            if let Some(out) = out {
+                modnav_scene::error::write_atomic(&out, &io::to_bytes(&nm, io::cache_key(&sc, &nm.settings)))?;
+            }
+            println!(
+                "navmesh of {}: {} cells, {:.2} m², {} islands ({:.2} s{})",
+                scene.display(),
+                nm.nodes.len(),
+                nm.area(),
+                nm.num_islands(),
+                secs,
+                if cached { ", from cache" } else { "" }
+            );
+            for i in 0..nm.num_islands().min(10) {
+                println!("  island {i}: {:.2} m²", nm.island_area(i));
+            }
+            Ok(())
+        }
+        NavCommand::Query { scene, from, to, is_navigable, snap, json, s } => {
+            let (_, nm, _) = s.load(&scene)?;
+            if let Some(p) = is_navigable {
+                let v = nm.is_navigable(glam::Vec3::from(p));
+                if json {
+                    println!("{}", json!({"is_navigable": v}))
+                } else {
+                    println!("{v}")
+                }
+                return Ok(());
+            }
+            if let Some(p) = snap {
+                let v = nm.snap_point(glam::Vec3::from(p)).map(arr);
+                if json {
+                    println!("{}", json!({"snapped": v}))
+                } else {
+                    println!("{v:?}")
+                }
+                return Ok(());
+            }
+            let (Some(a), Some(b)) = (from, to) else { bail!("give --from and --to, or --is-navigable, or --snap") };
+            let (a, b) = (glam::Vec3::from(a), glam::Vec3::from(b));
+            let nav = Navigator::new(nm);
+            let path = nav.find_path(a, b);
+            let d = path.length.is_finite().then_some(path.length);
+            let out = json!({
+                "geodesic_distance": d,
+                "euclidean_distance": (a - b).length(),
+                "path": path.points.iter().map(|p| arr(*p)).collect::<Vec<_>>(),
+                "snapped_from": nav.mesh.snap_point(a).map(arr),
+                "snapped_to": nav.mesh.snap_point(b).map(arr),
+                "from_island": nav.mesh.island_of(a),
+                "to_island": nav.mesh.island_of(b),
+            });
+            if json {
+                println!("{out}")
+            } else {
+                println!("{}", serde_json::to_string_pretty(&out)?)
+            }
+            Ok(())
+        }
+        NavCommand::Show { scene, png, px_per_m, s } => {
+            let (sc, nm, _) = s.load(&scene)?;
+            let img = io::top_down(&nm, Some(&sc), px_per_m);
+            let mut bytes = Vec::new();
+            img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)?;
+            modnav_scene::error::write_atomic(&png, &bytes)?;
+            println!("wrote {} ({}x{}, {} islands)", png.display(), img.width(), img.height(), nm.num_islands());
+            Ok(())
+        }
+        NavCommand::Export { scene, out, s } => {
+            let (_, nm, _) = s.load(&scene)?;
+            let bytes = match out.extension().and_then(|e| e.to_str()) {
+                Some("obj") => io::surface_obj(&nm).into_bytes(),
+                Some("glb") => io::surface_glb(&nm),
+                _ => bail!("{}: expected a .obj or .glb output", out.display()),
+            };
+            modnav_scene::error::write_atomic(&out, &bytes)?;
+            println!("wrote {} ({} cells)", out.display(), nm.nodes.len());
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,267 @@
+//! Saving, loading and caching navmeshes, exporting the surface for viewers, and top-down pictures.
+//!
+//! File format (little-endian): `b"MNAV"`, version `u32` (1), cache key `u64`, settings JSON
+//! (`u32` length + bytes), origin `2×f32`, `nx`, `nz`, node count `u32`s, then per node
+//! `x u32, z u32, y f32, clearance f32, 8 links u32`, then `col_start` (`nx·nz+1` u32), islands
+//! (`u32` per node) and island sizes (`u32` count + values). Files are written atomically.
+
+use crate::navmesh::{NavMesh, Node, NONE};
+use crate::settings::NavSettings;
+use glam::Vec3;
+use modnav_scene::Scene;
+use std::path::{Path, PathBuf};
+
+const MAGIC: &[u8; 4] = b"MNAV";
+const VERSION: u32 = 1;
+
+/// The cache key of a scene's navmesh: its navmesh triangles and the settings.
+pub fn cache_key(scene: &Scene, settings: &NavSettings) -> u64 {
+    let (v, t) = crate::navmesh::scene_triangles(scene, settings.include_static_objects);
+    let mut h = crate::fnv1a(&settings.hash().to_le_bytes());
+    let mix = |h: u64, bytes: &[u8]| bytes.iter().fold(h, |h, b| (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3));
+    for p in &v {
+        h = mix(h, &p.x.to_le_bytes());
+        h = mix(h, &p.y.to_le_bytes());
+        h = mix(h, &p.z.to_le_bytes());
+    }
+    for tri in &t {
+        for i in tri {
+            h = mix(h, &i.to_le_bytes());
+        }
+    }
+    h
+}
+
+/// Serialises a navmesh with its cache key.
+pub fn to_bytes(nm: &NavMesh, key: u64) -> Vec<u8> {
+    let mut b = Vec::with_capacity(nm.nodes.len() * 48 + 1024);
+    let u32s = |b: &mut Vec<u8>, v: u32| b.extend_from_slice(&v.to_le_bytes());
+    b.extend_from_slice(MAGIC);
+    u32s(&mut b, VERSION);
+    b.extend_from_slice(&key.to_le_bytes());
+    let s = serde_json::to_vec(&nm.settings).expect("settings serialise");
+    u32s(&mut b, s.len() as u32);
+    b.extend_from_slice(&s);
+    b.extend_from_slice(&nm.origin.0.to_le_bytes());
+    b.extend_from_slice(&nm.origin.1.to_le_bytes());
+    u32s(&mut b, nm.nx as u32);
+    u32s(&mut b, nm.nz as u32);
+    u32s(&mut b, nm.nodes.len() as u32);
+    for (n, l) in nm.nodes.iter().zip(&nm.links) {
+        u32s(&mut b, n.x);
+        u32s(&mut b, n.z);
+        b.extend_from_slice(&n.y.to_le_bytes());
+        b.extend_from_slice(&n.clearance.to_le_bytes());
+        for v in l {
+            u32s(&mut b, *v);
+        }
+    }
+    for v in &nm.col_start {
+        u32s(&mut b, *v);
+    }
+    for v in &nm.island {
+        u32s(&mut b, *v);
+    }
+    u32s(&mut b, nm.island_sizes.len() as u32);
+    for v in &nm.island_sizes {
+        u32s(&mut b, *v);
+    }
+    b
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+    file: &'a Path,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize, what: &str) -> Result<&[u8], modnav_core::InputError> {
+        let s = self
+            .b
+            .get(self.at..self.at + n)
+            .ok_or_else(|| modnav_core::InputError::new(self.file, what, "more bytes (the file is truncated)"))?;
+        self.at += n;
+        Ok(s)
+    }
+    fn u32(&mut self, what: &str) -> Result<u32, modnav_core::InputError> {
+        Ok(u32::from_le_bytes(self.take(4, what)?.try_into().expect("4 bytes")))
+    }
+    fn f32(&mut self, what: &str) -> Result<f32, modnav_core::InputError> {
+        Ok(f32::from_le_bytes(self.take(4, what)?.try_into().expect("4 bytes")))
+    }
+}
+
+/// Reads a navmesh file: the navmesh and its cache key.
+pub fn from_bytes(b: &[u8], file: &Path) -> Result<(NavMesh, u64), modnav_core::InputError> {
+    use modnav_core::InputError;
+    let mut r = Reader { b, at: 0, file };
+    if r.take(4, "magic")? != MAGIC {
+        return Err(InputError::new(file, "magic", "a modnav navmesh file (MNAV)"));
+    }
+    let v = r.u32("version")?;
+    if v != VERSION {
+        return Err(InputError::new(file, "version", format!("version {VERSION}")).found(v));
+    }
+    let key = u64::from_le_bytes(r.take(8, "key")?.try_into().expect("8 bytes"));
+    let sl = r.u32("settings length")? as usize;
+    let settings: NavSettings = serde_json::from_slice(r.take(sl, "settings")?)
+        .map_err(|e| InputError::new(file, "settings", "NavSettings JSON").found(e))?;
+    let origin = (r.f32("origin")?, r.f32("origin")?);
+    let (nx, nz, n) = (r.u32("nx")? as usize, r.u32("nz")? as usize, r.u32("node count")? as usize);
+    if nx.saturating_mul(nz) > 1 << 28 || n > b.len() / 48 {
+        return Err(InputError::new(file, "header", "grid and node counts that fit the file"));
+    }
+    let mut nodes = Vec::with_capacity(n);
+    let mut links = Vec::with_capacity(n);
+    for _ in 0..n {
+        nodes.push(Node { x: r.u32("node")?, z: r.u32("node")?, y: r.f32("node")?, clearance: r.f32("node")? });
+        let mut l = [NONE; 8];
+        for v in &mut l {
+            *v = r.u32("links")?;
+            if *v != NONE && *v as usize >= n {
+                return Err(InputError::new(file, "links", format!("node indices < {n}")).found(*v));
+            }
+        }
+        links.push(l);
+    }
+    let col_start: Vec<u32> = (0..nx * nz + 1).map(|_| r.u32("col_start")).collect::<Result<_, _>>()?;
+    if col_start.windows(2).any(|w| w[0] > w[1]) || col_start.last().copied() != Some(n as u32) {
+        return Err(InputError::new(file, "col_start", "non-decreasing column offsets ending at the node count"));
+    }
+    let island: Vec<u32> = (0..n).map(|_| r.u32("islands")).collect::<Result<_, _>>()?;
+    let k = r.u32("island count")? as usize;
+    if k > n.max(1) {
+        return Err(InputError::new(file, "island count", format!("at most {n}")).found(k));
+    }
+    let island_sizes: Vec<u32> = (0..k).map(|_| r.u32("island sizes")).collect::<Result<_, _>>()?;
+    if island.iter().any(|&i| i as usize >= k) {
+        return Err(InputError::new(file, "islands", format!("island ids < {k}")));
+    }
+    Ok((NavMesh { settings, origin, nx, nz, nodes, links, col_start, island, island_sizes }, key))
+}
+
+/// Loads the cached navmesh of `scene` from `dir`, or builds and caches it. Returns the navmesh and
+/// whether it came from the cache.
+pub fn load_or_build(scene: &Scene, settings: &NavSettings, dir: &Path) -> Result<(NavMesh, bool), crate::NavError> {
+    let key = cache_key(scene, settings);
+    let path = dir.join(format!("{key:016x}.mnav"));
+    if let Ok(bytes) = std::fs::read(&path) {
+        match from_bytes(&bytes, &path) {
+            Ok((nm, k)) if k == key && nm.settings == *settings => return Ok((nm, true)),
+            Ok(_) => tracing::warn!("{}: stale navmesh cache entry, rebuilding", path.display()),
+            Err(e) => tracing::warn!("{e}; rebuilding"),
+        }
+    }
+    let nm = NavMesh::build(scene, settings)?;
+    if let Err(e) = modnav_scene::error::write_atomic(&path, &to_bytes(&nm, key)) {
+        tracing::warn!("navmesh cache not written: {e}");
+    }
+    Ok((nm, false))
+}
+
+/// The default cache folder: `$MODNAV_CACHE/navmesh`, else `$XDG_CACHE_HOME/modnav/navmesh`, else `~/.cache/modnav/navmesh`.
+pub fn default_cache_dir() -> PathBuf {
+    if let Ok(d) = std::env::var("MODNAV_CACHE") {
+        return PathBuf::from(d).join("navmesh");
+    }
+    let base = std::env::var("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into())).join(".cache"));
+    base.join("modnav").join("navmesh")
+}
+
+/// The navigable surface as a mesh: one quad per cell at its floor height (y up, CCW from above).
+pub fn surface_mesh(nm: &NavMesh) -> modnav_scene::synth::geometry::MeshBuilder {
+    let mut m = modnav_scene::synth::geometry::MeshBuilder::default();
+    let cs = nm.settings.cell_size;
+    for i in 0..nm.nodes.len() as u32 {
+        let c = nm.node_point(i) - Vec3::new(cs / 2.0, 0.0, cs / 2.0);
+        m.quad(c, Vec3::new(0.0, 0.0, cs), Vec3::new(cs, 0.0, 0.0), 1);
+    }
+    m
+}
+
+/// Writes the surface as Wavefront OBJ text.
+pub fn surface_obj(nm: &NavMesh) -> String {
+    let m = surface_mesh(nm);
+    let mut s = String::from("# modnav navigable surface\no navmesh\n");
+    for p in &m.positions {
+        s.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
+    }
+    for t in m.indices.chunks(3) {
+        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
+    }
+    s
+}
+
+/// Writes the surface as a GLB (islands not distinguished).
+pub fn surface_glb(nm: &NavMesh) -> Vec<u8> {
+    let mat = modnav_scene::synth::glb_writer::GlbMaterial {
+        name: "navmesh".into(),
+        base_color: [0.2, 0.6, 0.9, 1.0],
+        texture_png: None,
+    };
+    modnav_scene::synth::glb_writer::write_glb("navmesh", &[(surface_mesh(nm), 0)], &[mat])
+}
+
+/// A top-down RGB picture (x to the right, z down, `px_per_m` pixels per metre): islands in
+/// distinct colours, scene geometry without navigable floor in grey, a 1 m scale bar bottom-left.
+pub fn top_down(nm: &NavMesh, scene: Option<&Scene>, px_per_m: f32) -> image::RgbImage {
+    let cs = nm.settings.cell_size;
+    let (w, h) = ((nm.nx as f32 * cs * px_per_m).ceil() as u32 + 1, (nm.nz as f32 * cs * px_per_m).ceil() as u32 + 24);
+    let mut img = image::RgbImage::from_pixel(w.max(64), h.max(64), image::Rgb([255, 255, 255]));
+    let to_px = |x: f32, z: f32| (((x - nm.origin.0) * px_per_m) as i64, ((z - nm.origin.1) * px_per_m) as i64);
+    if let Some(scene) = scene {
+        for m in &scene.meshes {
+            for t in &m.triangles {
+                let c = (m.positions[t[0] as usize] + m.positions[t[1] as usize] + m.positions[t[2] as usize]) / 3.0;
+                let (px, pz) = to_px(c.x, c.z);
+                if px >= 0 && pz >= 0 && (px as u32) < img.width() && (pz as u32) < img.height() {
+                    img.put_pixel(px as u32, pz as u32, image::Rgb([150, 150, 150]));
+                }
+            }
+        }
+    }
+    const PAL: [[u8; 3]; 8] = [
+        [60, 140, 220],
+        [230, 120, 40],
+        [60, 170, 80],
+        [200, 60, 160],
+        [220, 190, 40],
+        [120, 90, 200],
+        [40, 180, 180],
+        [170, 80, 60],
+    ];
+    let span = (cs * px_per_m).ceil().max(1.0) as i64;
+    for (i, n) in nm.nodes.iter().enumerate() {
+        let (x0, z0) = to_px(nm.origin.0 + n.x as f32 * cs, nm.origin.1 + n.z as f32 * cs);
+        let col = PAL[nm.island[i] as usize % PAL.len()];
+        for dz in 0..span {
+            for dx in 0..span {
+                let (px, pz) = (x0 + dx, z0 + dz);
+                if px >= 0 && pz >= 0 && (px as u32) < img.width() && (pz as u32) < img.height() {
+                    img.put_pixel(px as u32, pz as u32, image::Rgb(col));
+                }
+            }
+        }
+    }
+    // Scale bar: 1 m, with end ticks.
+    let (bx, by) = (8i64, img.height() as i64 - 10);
+    let len = px_per_m as i64;
+    for x in bx..=bx + len {
+        for y in by - 1..=by + 1 {
+            if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
+                img.put_pixel(x as u32, y as u32, image::Rgb([0, 0, 0]));
+            }
+        }
+    }
+    for x in [bx, bx + len] {
+        for y in by - 5..=by + 5 {
+            if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
+                img.put_pixel(x as u32, y as u32, image::Rgb([0, 0, 0]));
+            }
+        }
+    }
+    img
+}

@@ -1,0 +1,485 @@
+//! The wgpu sensor renderer: one render pass with three colour targets (RGB, linear depth,
+//! instance id) over a depth buffer, read back with wgpu's 256-byte row alignment handled.
+
+use crate::RenderError;
+use bytemuck::{Pod, Zeroable};
+use modnav_core::{DepthF32, Intrinsics, Pose, Rgb8, SemanticU32};
+use modnav_scene::{Owner, Scene};
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Vertex {
+    position: [f32; 3],
+    normal: [f32; 3],
+    uv: [f32; 2],
+    instance: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct CameraUniform {
+    view_proj: [[f32; 4]; 4],
+    view: [[f32; 4]; 4],
+    flags: [f32; 4],
+}
+
+/// Which graphics backend to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// Any: a GPU if there is one, else Mesa's software Vulkan (lavapipe) or GL (llvmpipe).
+    Auto,
+    /// Vulkan only (lavapipe on machines without a GPU).
+    Vulkan,
+    /// OpenGL (llvmpipe through EGL) only.
+    Gl,
+}
+
+impl Backend {
+    /// Reads `MODNAV_BACKEND` (`vulkan`, `gl`, `auto`); `Auto` when unset.
+    pub fn from_env() -> Self {
+        match std::env::var("MODNAV_BACKEND").unwrap_or_default().to_ascii_lowercase().as_str() {
+            "vulkan" | "vk" => Backend::Vulkan,
+            "gl" | "gles" | "opengl" => Backend::Gl,
+            _ => Backend::Auto,
+        }
+    }
+}
+
+/// An observation from the sensors.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    /// sRGB colour.
+    pub rgb: Rgb8,
+    /// z-depth in metres; 0 where nothing is drawn.
+    pub depth: DepthF32,
+    /// Instance ids; 0 for the stage and where nothing is drawn.
+    pub semantic: SemanticU32,
+}
+
+struct Draw {
+    first: u32,
+    count: u32,
+    material: usize,
+}
+
+/// A scene uploaded to the GPU.
+pub struct GpuScene {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    draws: Vec<Draw>,
+    materials: Vec<wgpu::BindGroup>,
+}
+
+struct Targets {
+    width: u32,
+    height: u32,
+    color: wgpu::Texture,
+    depth_lin: wgpu::Texture,
+    semantic: wgpu::Texture,
+    depth: wgpu::Texture,
+    readback: wgpu::Buffer,
+    row: [u32; 3],
+}
+
+/// The renderer: a device, the sensor pipeline and reusable targets.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    /// The adapter in use, e.g. `Vulkan Cpu 'llvmpipe (LLVM 15.0.6, 256 bits)'`.
+    pub adapter: String,
+    pipeline: wgpu::RenderPipeline,
+    camera_buf: wgpu::Buffer,
+    camera_bg: wgpu::BindGroup,
+    material_layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    targets: Option<Targets>,
+    unlit: bool,
+}
+
+const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_LIN: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+const SEMANTIC: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+fn attach(view: &wgpu::TextureView, c: wgpu::Color) -> Option<wgpu::RenderPassColorAttachment<'_>> {
+    let ops = wgpu::Operations { load: wgpu::LoadOp::Clear(c), store: wgpu::StoreOp::Store };
+    Some(wgpu::RenderPassColorAttachment { view, depth_slice: None, resolve_target: None, ops })
+}
+
+fn padded(bytes_per_row: u32) -> u32 {
+    bytes_per_row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
+impl Renderer {
+    /// Opens a device on `backend`. Without any adapter, the error names `mesa-vulkan-drivers`.
+    pub fn new(backend: Backend) -> Result<Self, RenderError> {
+        let backends = match backend {
+            Backend::Auto => wgpu::Backends::VULKAN | wgpu::Backends::GL,
+            Backend::Vulkan => wgpu::Backends::VULKAN,
+            Backend::Gl => wgpu::Backends::GL,
+        };
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| RenderError::NoAdapter(format!("{e}; install Mesa's software Vulkan driver (apt-get install mesa-vulkan-drivers libvulkan1) or a GPU driver")))?;
+        let info = adapter.get_info();
+        let adapter_name = format!("{:?} {:?} '{}'", info.backend, info.device_type, info.name);
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("modnav"),
+            required_features: wgpu::Features::empty(),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::NoAdapter(format!("device on {adapter_name}: {e}")))?;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("sensors.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/sensors.wgsl").into()),
+        });
+        let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("camera"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("material"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("sensors"),
+            bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
+            immediate_size: 0,
+        });
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Uint32],
+        };
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("sensors"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                buffers: &[Some(vertex_layout)],
+                compilation_options: Default::default(),
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                targets: &[
+                    Some(wgpu::ColorTargetState { format: COLOR, blend: None, write_mask: wgpu::ColorWrites::ALL }),
+                    Some(wgpu::ColorTargetState { format: DEPTH_LIN, blend: None, write_mask: wgpu::ColorWrites::ALL }),
+                    Some(wgpu::ColorTargetState { format: SEMANTIC, blend: None, write_mask: wgpu::ColorWrites::ALL }),
+                ],
+                compilation_options: Default::default(),
+            }),
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: wgpu::TextureFormat::Depth32Float,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            multiview_mask: None,
+            cache: None,
+        });
+        let camera_buf = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("camera"),
+            size: std::mem::size_of::<CameraUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let camera_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("camera"),
+            layout: &camera_layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: camera_buf.as_entire_binding() }],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        Ok(Self {
+            device,
+            queue,
+            adapter: adapter_name,
+            pipeline,
+            camera_buf,
+            camera_bg,
+            material_layout,
+            sampler,
+            targets: None,
+            unlit: false,
+        })
+    }
+
+    /// Draw texture × base colour only, without lighting (for colour tests).
+    pub fn set_unlit(&mut self, unlit: bool) {
+        self.unlit = unlit;
+    }
+
+    /// Uploads a scene once: vertices, indices, textures and materials.
+    pub fn upload(&self, scene: &Scene) -> GpuScene {
+        use wgpu::util::DeviceExt;
+        let mut vertices = Vec::with_capacity(scene.vertex_count());
+        let mut indices: Vec<u32> = Vec::with_capacity(scene.triangle_count() * 3);
+        let mut draws = Vec::new();
+        let mut order: Vec<usize> = (0..scene.meshes.len()).collect();
+        order.sort_by_key(|&i| scene.meshes[i].material);
+        for i in order {
+            let m = &scene.meshes[i];
+            let id = match scene.owners[i] {
+                Owner::Stage => 0,
+                Owner::Object(k) => scene.objects[k].id,
+            };
+            let base = vertices.len() as u32;
+            for (j, p) in m.positions.iter().enumerate() {
+                vertices.push(Vertex {
+                    position: p.to_array(),
+                    normal: m.normals[j].to_array(),
+                    uv: m.uvs[j].to_array(),
+                    instance: id,
+                });
+            }
+            let first = indices.len() as u32;
+            indices.extend(m.triangles.iter().flat_map(|t| t.map(|k| k + base)));
+            draws.push(Draw { first, count: m.triangles.len() as u32 * 3, material: m.material });
+        }
+        if vertices.is_empty() {
+            vertices.push(Vertex::zeroed());
+        }
+        if indices.is_empty() {
+            indices.extend([0, 0, 0]);
+        }
+        let vbuf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("vertices"),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let ibuf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("indices"),
+            contents: bytemuck::cast_slice(&indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let white = modnav_scene::Texture { name: "white".into(), width: 1, height: 1, rgba8: vec![255; 4] };
+        let textures: Vec<wgpu::TextureView> =
+            scene.textures.iter().chain(std::iter::once(&white)).map(|t| self.texture(t)).collect();
+        let materials = scene
+            .materials
+            .iter()
+            .map(|m| {
+                let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("material"),
+                    contents: bytemuck::cast_slice(&m.base_color),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+                let view = &textures[m.base_color_texture.unwrap_or(textures.len() - 1).min(textures.len() - 1)];
+                self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("material"),
+                    layout: &self.material_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: buf.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(view) },
+                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&self.sampler) },
+                    ],
+                })
+            })
+            .collect();
+        GpuScene { vertices: vbuf, indices: ibuf, draws, materials }
+    }
+
+    fn texture(&self, t: &modnav_scene::Texture) -> wgpu::TextureView {
+        use wgpu::util::DeviceExt;
+        let tex = self.device.create_texture_with_data(
+            &self.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("base colour"),
+                size: wgpu::Extent3d { width: t.width, height: t.height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &t.rgba8,
+        );
+        tex.create_view(&Default::default())
+    }
+
+    fn targets(&mut self, w: u32, h: u32) -> &Targets {
+        if self.targets.as_ref().is_none_or(|t| t.width != w || t.height != h) {
+            let mk = |format, usage| {
+                self.device.create_texture(&wgpu::TextureDescriptor {
+                    label: None,
+                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage,
+                    view_formats: &[],
+                })
+            };
+            let rt = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+            let row = [padded(w * 4), padded(w * 4), padded(w * 4)];
+            let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("readback"),
+                size: (row.iter().sum::<u32>() * h) as u64,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.targets = Some(Targets {
+                width: w,
+                height: h,
+                color: mk(COLOR, rt),
+                depth_lin: mk(DEPTH_LIN, rt),
+                semantic: mk(SEMANTIC, rt),
+                depth: mk(wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::RENDER_ATTACHMENT),
+                readback,
+                row,
+            });
+        }
+        self.targets.as_ref().expect("targets")
+    }
+
+    /// Renders RGB, depth and semantic from a camera `pose` (world frame, looking down its −Z).
+    pub fn render(&mut self, scene: &GpuScene, pose: &Pose, k: &Intrinsics) -> Result<Frame, RenderError> {
+        let view = pose.matrix().inverse();
+        let proj =
+            glam::camera::rh::proj::directx::perspective(k.vfov(), k.width as f32 / k.height as f32, k.near, k.far);
+        let cam = CameraUniform {
+            view_proj: (proj * view).to_cols_array_2d(),
+            view: view.to_cols_array_2d(),
+            flags: [if self.unlit { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+        };
+        self.queue.write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&cam));
+        let (w, h) = (k.width, k.height);
+        self.targets(w, h);
+        let t = self.targets.as_ref().expect("targets");
+        let views = [&t.color, &t.depth_lin, &t.semantic].map(|x| x.create_view(&Default::default()));
+        let depth_view = t.depth.create_view(&Default::default());
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("sensors"),
+                color_attachments: &[
+                    attach(&views[0], wgpu::Color::BLACK),
+                    attach(&views[1], wgpu::Color::TRANSPARENT),
+                    attach(&views[2], wgpu::Color::TRANSPARENT),
+                ],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.camera_bg, &[]);
+            pass.set_vertex_buffer(0, scene.vertices.slice(..));
+            pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+            for d in &scene.draws {
+                if let Some(bg) = scene.materials.get(d.material) {
+                    pass.set_bind_group(1, bg, &[]);
+                    pass.draw_indexed(d.first..d.first + d.count, 0, 0..1);
+                }
+            }
+        }
+        let mut offset = 0u64;
+        for (tex, row) in [&t.color, &t.depth_lin, &t.semantic].into_iter().zip(t.row) {
+            enc.copy_texture_to_buffer(
+                tex.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &t.readback,
+                    layout: wgpu::TexelCopyBufferLayout { offset, bytes_per_row: Some(row), rows_per_image: Some(h) },
+                },
+                wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            );
+            offset += (row * h) as u64;
+        }
+        self.queue.submit([enc.finish()]);
+        let slice = t.readback.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Device(e.to_string()))?;
+        let frame = {
+            let data = slice.get_mapped_range().map_err(|e| RenderError::Device(format!("readback: {e:?}")))?;
+            let rows = |k: usize| {
+                let base = t.row[..k].iter().map(|r| (r * h) as usize).sum::<usize>();
+                (base, t.row[k] as usize)
+            };
+            let (cb, cr) = rows(0);
+            let (db, dr) = rows(1);
+            let (sb, sr) = rows(2);
+            let mut rgb = Vec::with_capacity((w * h) as usize);
+            let mut depth = Vec::with_capacity((w * h) as usize);
+            let mut sem = Vec::with_capacity((w * h) as usize);
+            for y in 0..h as usize {
+                let c = &data[cb + y * cr..cb + y * cr + w as usize * 4];
+                rgb.extend(c.chunks_exact(4).map(|p| [p[0], p[1], p[2]]));
+                let d = &data[db + y * dr..db + y * dr + w as usize * 4];
+                depth.extend(d.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])));
+                let s = &data[sb + y * sr..sb + y * sr + w as usize * 4];
+                sem.extend(s.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])));
+            }
+            Frame {
+                rgb: Rgb8 { width: w, height: h, data: rgb },
+                depth: DepthF32 { width: w, height: h, data: depth },
+                semantic: SemanticU32 { width: w, height: h, data: sem },
+            }
+        };
+        t.readback.unmap();
+        Ok(frame)
+    }
+}

@@ -1,0 +1,20 @@
+//! The simulator's eyes: RGB, z-depth (metres) and instance-id sensors rendered offscreen with
+//! wgpu ([`Renderer`]; a GPU when there is one, else Mesa's software Vulkan, lavapipe), and a
+//! parry3d ray-cast depth + semantic sensor ([`RaycastSensor`]) used as the independent reference.
+
+pub mod gpu;
+pub mod raycast;
+
+pub use gpu::{Backend, Frame, GpuScene, Renderer};
+pub use raycast::RaycastSensor;
+
+/// Why rendering failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RenderError {
+    /// No graphics adapter or device could be opened.
+    #[error("no graphics adapter: {0}")]
+    NoAdapter(String),
+    /// The device failed while rendering.
+    #[error("graphics device: {0}")]
+    Device(String),
+}

@@ -1,0 +1,221 @@
+//! Sensors against values computed by hand and against the ray-cast reference.
+
+use glam::{Quat, Vec2, Vec3};
+use modnav_core::{Intrinsics, Pose};
+use modnav_render::{Backend, RaycastSensor, Renderer};
+use modnav_scene::synth::geometry::MeshBuilder;
+use modnav_scene::{Aabb, Material, Mesh, MotionType, ObjectInstance, Owner, Scene, Texture};
+
+fn renderer() -> Option<Renderer> {
+    match Renderer::new(Backend::from_env()) {
+        Ok(r) => Some(r),
+        Err(e) if std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1") => {
+            eprintln!("skipping: {e}");
+            None
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn mesh_of(b: &MeshBuilder, material: usize) -> Mesh {
+    Mesh {
+        name: String::new(),
+        positions: b.positions.clone(),
+        normals: b.normals.clone(),
+        uvs: b.uvs.clone(),
+        triangles: b.indices.chunks(3).map(|t| [t[0], t[1], t[2]]).collect(),
+        material,
+    }
+}
+
+/// A scene of `parts` (mesh, material, object index or stage).
+fn scene(parts: Vec<(MeshBuilder, usize, Option<u32>)>, materials: Vec<Material>, textures: Vec<Texture>) -> Scene {
+    let mut s = Scene { materials, textures, ..Default::default() };
+    for (b, mat, obj) in parts {
+        let owner = match obj {
+            None => Owner::Stage,
+            Some(id) => {
+                s.objects.push(ObjectInstance {
+                    id,
+                    template: format!("t{id}"),
+                    category: "box".into(),
+                    name: "box".into(),
+                    semantic_id: 0,
+                    transform: glam::Mat4::IDENTITY,
+                    aabb: Aabb::from_points(b.positions.iter().copied()),
+                    motion_type: MotionType::Static,
+                });
+                Owner::Object(s.objects.len() - 1)
+            }
+        };
+        s.meshes.push(mesh_of(&b, mat));
+        s.owners.push(owner);
+    }
+    s
+}
+
+fn grey() -> Vec<Material> {
+    vec![Material::default()]
+}
+
+#[test]
+fn wall_at_known_distance_gives_that_z_depth_everywhere() {
+    let Some(mut r) = renderer() else { return };
+    let mut wall = MeshBuilder::default();
+    wall.aabox(Vec3::new(-20.0, -20.0, -3.5), Vec3::new(20.0, 20.0, -3.0), 1);
+    let s = scene(vec![(wall, 0, None)], grey(), vec![]);
+    let gpu = r.upload(&s);
+    for (w, h, hfov) in [(640, 480, 79.0), (256, 256, 90.0)] {
+        let k = Intrinsics::from_hfov_deg(w, h, hfov).unwrap();
+        let f = r.render(&gpu, &Pose::IDENTITY, &k).unwrap();
+        let worst = f.depth.data.iter().map(|d| (d - 3.0).abs()).fold(0f32, f32::max);
+        assert!(worst < 1e-3, "{w}x{h}: z-depth off by {worst} m ({})", r.adapter);
+        let (rd, _) = RaycastSensor::new(&s).unwrap().render(&Pose::IDENTITY, &k);
+        assert!(rd.data.iter().all(|d| (d - 3.0).abs() < 1e-4));
+    }
+}
+
+#[test]
+fn a_point_projects_to_the_pinhole_pixel() {
+    let Some(mut r) = renderer() else { return };
+    for (w, h, hfov) in [(640u32, 480u32, 79.0f32), (256, 256, 90.0)] {
+        let k = Intrinsics::from_hfov_deg(w, h, hfov).unwrap();
+        // A 4 cm cube centred at a camera-frame point up and to the right, 4 m ahead.
+        let p = Vec3::new(0.9, 0.6, -4.0);
+        // Camera turned and moved: the cube sits at the world point pose · p.
+        let pose = Pose::new(Vec3::new(1.0, 1.5, -2.0), Quat::from_rotation_y(0.7));
+        let world: Vec<(MeshBuilder, usize, Option<u32>)> = {
+            let mut b = MeshBuilder::default();
+            let c = pose.transform_point(p);
+            b.aabox(c - Vec3::splat(0.02), c + Vec3::splat(0.02), 1);
+            vec![(b, 0, Some(7))]
+        };
+        let s = scene(world, grey(), vec![]);
+        let gpu = r.upload(&s);
+        let f = r.render(&gpu, &pose, &k).unwrap();
+        // Pinhole by hand: u = W/2 + f·x/(−z), v = H/2 − f·y/(−z).
+        let fl = (w as f32 / 2.0) / (hfov.to_radians() / 2.0).tan();
+        let uv = Vec2::new(w as f32 / 2.0 + fl * p.x / 4.0, h as f32 / 2.0 - fl * p.y / 4.0);
+        let (u, v) = (uv.x.floor() as u32, uv.y.floor() as u32);
+        assert_eq!(f.semantic.get(u, v), Some(&7), "{w}x{h}: expected the cube at pixel ({u}, {v})");
+        // Its centroid matches within a pixel.
+        let (mut sx, mut sy, mut n) = (0f32, 0f32, 0f32);
+        for y in 0..h {
+            for x in 0..w {
+                if f.semantic.get(x, y) == Some(&7) {
+                    sx += x as f32 + 0.5;
+                    sy += y as f32 + 0.5;
+                    n += 1.0;
+                }
+            }
+        }
+        assert!(
+            n > 0.0 && ((sx / n) - uv.x).abs() < 1.0 && ((sy / n) - uv.y).abs() < 1.0,
+            "centroid ({}, {}) vs {uv:?}",
+            sx / n,
+            sy / n
+        );
+    }
+}
+
+#[test]
+fn srgb_mid_grey_and_checker_orientation() {
+    let Some(mut r) = renderer() else { return };
+    r.set_unlit(true);
+    // An 8×8 texture in 4×4 quadrants: top-left red, top-right green, bottom-left blue,
+    // bottom-right sRGB mid-grey (128). Quadrant centres sample four equal texels, so filtering
+    // cannot blend colours there.
+    let quadrant = |x: u32, y: u32| match (x < 4, y < 4) {
+        (true, true) => [255u8, 0, 0, 255],
+        (false, true) => [0, 255, 0, 255],
+        (true, false) => [0, 0, 255, 255],
+        (false, false) => [128, 128, 128, 255],
+    };
+    let tex = Texture {
+        name: "checker".into(),
+        width: 8,
+        height: 8,
+        rgba8: (0..64).flat_map(|i| quadrant(i % 8, i / 8)).collect(),
+    };
+    let mat = Material { name: "c".into(), base_color: [1.0; 4], base_color_texture: Some(0), double_sided: true };
+    // A 2×2 m quad at z = −2 facing the camera, UV (0,0) at its top-left corner (x = −1, y = +1).
+    let q = MeshBuilder {
+        positions: vec![
+            Vec3::new(-1.0, 1.0, -2.0),
+            Vec3::new(1.0, 1.0, -2.0),
+            Vec3::new(1.0, -1.0, -2.0),
+            Vec3::new(-1.0, -1.0, -2.0),
+        ],
+        normals: vec![Vec3::Z; 4],
+        uvs: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)],
+        indices: vec![0, 3, 2, 0, 2, 1],
+    };
+    let s = scene(vec![(q, 0, None)], vec![mat], vec![tex]);
+    let gpu = r.upload(&s);
+    let k = Intrinsics::from_hfov_deg(256, 256, 90.0).unwrap();
+    let f = r.render(&gpu, &Pose::IDENTITY, &k).unwrap();
+    // The quad spans pixels 64..192; the quadrant centres sit at pixels 96 and 160.
+    let at = |x, y| *f.rgb.get(x, y).unwrap();
+    let close = |a: [u8; 3], b: [u8; 3]| a.iter().zip(b).all(|(x, y)| (*x as i32 - y as i32).abs() <= 2);
+    assert!(close(at(96, 96), [255, 0, 0]), "top-left {:?}", at(96, 96));
+    assert!(close(at(159, 96), [0, 255, 0]), "top-right {:?}", at(159, 96));
+    assert!(close(at(96, 159), [0, 0, 255]), "bottom-left {:?}", at(96, 159));
+    assert!(close(at(159, 159), [128, 128, 128]), "sRGB mid-grey reads back as {:?}", at(159, 159));
+}
+
+#[test]
+fn depth_and_semantic_agree_with_the_ray_cast_reference_on_a_generated_scene() {
+    let Some(mut r) = renderer() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let g = modnav_scene::synth::generate(
+        &modnav_scene::synth::GenOptions { seed: 4, rooms: 4, floors: 1, detail: 1 },
+        dir.path(),
+    )
+    .unwrap();
+    let s = modnav_scene::load_scene(&g.scene_instance, None).unwrap();
+    let gpu = r.upload(&s);
+    let reference = RaycastSensor::new(&s).unwrap();
+    let k = Intrinsics::from_hfov_deg(160, 120, 79.0).unwrap();
+    let b = s.bounds();
+    let (mut errs, mut sem_ok, mut sem_n) = (Vec::new(), 0usize, 0usize);
+    for i in 0..6 {
+        let t = i as f32 / 6.0;
+        let pos = Vec3::new(
+            b.min.x + (b.max.x - b.min.x) * (0.25 + 0.5 * t),
+            1.2,
+            b.min.z + (b.max.z - b.min.z) * (0.3 + 0.4 * (1.0 - t)),
+        );
+        let pose = Pose::new(pos, Quat::from_rotation_y(i as f32 * 1.1) * Quat::from_rotation_x(-0.2));
+        let f = r.render(&gpu, &pose, &k).unwrap();
+        let (rd, rs) = reference.render(&pose, &k);
+        for y in 1..k.height - 1 {
+            for x in 1..k.width - 1 {
+                // Skip one-pixel silhouette edges: a depth jump or an id change next to the pixel.
+                let c = rd.get(x, y).copied().unwrap();
+                let edge = [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)].iter().any(|(dx, dy)| {
+                    let (nx, ny) = ((x as i32 + dx) as u32, (y as i32 + dy) as u32);
+                    (rd.get(nx, ny).unwrap() - c).abs() > 0.05 * c.max(1.0) || rs.get(nx, ny) != rs.get(x, y)
+                });
+                if edge || c == 0.0 {
+                    continue;
+                }
+                errs.push((f.depth.get(x, y).unwrap() - c).abs());
+                sem_n += 1;
+                sem_ok += (f.semantic.get(x, y) == rs.get(x, y)) as usize;
+            }
+        }
+    }
+    errs.sort_by(f32::total_cmp);
+    let median = errs[errs.len() / 2];
+    let within = errs.iter().filter(|e| **e < 0.02).count() as f32 / errs.len() as f32;
+    let sem = sem_ok as f32 / sem_n as f32;
+    eprintln!(
+        "{}: median {median} m, {:.3} % within 2 cm, semantic {:.3} % over {} pixels",
+        r.adapter,
+        within * 100.0,
+        sem * 100.0,
+        errs.len()
+    );
+    assert!(median < 0.01 && within >= 0.99, "median {median} m, {:.2} % within 2 cm ({})", within * 100.0, r.adapter);
+    assert!(sem >= 0.99, "semantic agreement {:.2} %", sem * 100.0);
+}

@@ -1,0 +1,66 @@
+// modnav's sensor pass: one draw writes RGB (sRGB target), linear z-depth in metres (R32Float)
+// and the instance id (R32Uint) for every pixel.
+
+struct Camera {
+    view_proj: mat4x4<f32>,
+    view: mat4x4<f32>,
+    // x: 1 = unlit (texture × factor only), y/z/w: unused
+    flags: vec4<f32>,
+};
+
+struct Material {
+    base_color: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> camera: Camera;
+@group(1) @binding(0) var<uniform> material: Material;
+@group(1) @binding(1) var base_tex: texture_2d<f32>;
+@group(1) @binding(2) var base_sampler: sampler;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) instance: u32,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) view_z: f32,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) @interpolate(flat) instance: u32,
+};
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    let world = vec4<f32>(v.position, 1.0);
+    out.clip = camera.view_proj * world;
+    out.view_z = -(camera.view * world).z;
+    out.normal = v.normal;
+    out.uv = v.uv;
+    out.instance = v.instance;
+    return out;
+}
+
+struct FragOut {
+    @location(0) color: vec4<f32>,
+    @location(1) depth: f32,
+    @location(2) semantic: u32,
+};
+
+@fragment
+fn fs_main(in: VertexOut) -> FragOut {
+    var out: FragOut;
+    let albedo = textureSample(base_tex, base_sampler, in.uv) * material.base_color;
+    var shade = 1.0;
+    if (camera.flags.x < 0.5) {
+        let light = normalize(vec3<f32>(0.3, 1.0, 0.2));
+        shade = 0.35 + 0.65 * abs(dot(normalize(in.normal), light));
+    }
+    out.color = vec4<f32>(albedo.rgb * shade, 1.0);
+    out.depth = in.view_z;
+    out.semantic = in.instance;
+    return out;
+}

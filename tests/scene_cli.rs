@@ -53,3 +53,53 @@ fn scene_info_on_a_plain_glb_and_a_bad_file() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("broken.glb") && err.contains("expected"), "{err}");
 }
+
+#[test]
+fn render_writes_images_and_numpy_arrays() {
+    if std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1")
+        && modnav_render::Renderer::new(modnav_render::Backend::from_env()).is_err()
+    {
+        eprintln!("skipping: no graphics adapter");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let st = modnav().args(["scene", "gen", "--seed", "2", "--out"]).arg(dir.path()).output().unwrap();
+    assert!(st.status.success());
+    let si = dir.path().join("scenes/synth_2.scene_instance.json");
+    let out = dir.path().join("frame");
+    let st = modnav()
+        .args(["render"])
+        .arg(&si)
+        .args([
+            "--position",
+            "2,1.2,2",
+            "--rotation",
+            "0,0.3826834,0,0.9238795",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    for f in ["rgb.png", "depth.png", "semantic.png"] {
+        let img = image::open(out.join(f)).unwrap();
+        assert_eq!((img.width(), img.height()), (64, 48), "{f}");
+    }
+    // depth.npy: NumPy 1.0 header, then 64×48 little-endian float32 metres.
+    let npy = std::fs::read(out.join("depth.npy")).unwrap();
+    assert_eq!(&npy[..8], b"\x93NUMPY\x01\x00");
+    let hl = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+    let header = std::str::from_utf8(&npy[10..10 + hl]).unwrap();
+    assert!(header.contains("'descr': '<f4'") && header.contains("(48, 64)"), "{header}");
+    assert_eq!((10 + hl) % 64, 0);
+    let body = &npy[10 + hl..];
+    assert_eq!(body.len(), 64 * 48 * 4);
+    let d: Vec<f32> = body.chunks(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect();
+    assert!(d.iter().all(|v| v.is_finite() && *v >= 0.0 && *v < 30.0) && d.iter().any(|v| *v > 0.5));
+    let sem = std::fs::read(out.join("semantic.npy")).unwrap();
+    assert!(std::str::from_utf8(&sem[10..10 + hl]).unwrap().contains("'<u4'"));
+}

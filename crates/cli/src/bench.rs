@@ -7,6 +7,29 @@ use std::time::Instant;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
+    /// Sensor frames per second (RGB, depth, semantic, and all three).
+    Render {
+        /// Scene.
+        scene: PathBuf,
+        /// Poses file (`{"poses": [{"position": [x,y,z], "rotation": [x,y,z,w]}, ...]}`).
+        #[arg(long)]
+        poses: Option<PathBuf>,
+        /// Width.
+        #[arg(long, default_value_t = 256)]
+        width: u32,
+        /// Height.
+        #[arg(long, default_value_t = 256)]
+        height: u32,
+        /// Horizontal field of view (degrees).
+        #[arg(long, default_value_t = 90.0)]
+        hfov: f32,
+        /// Frames per measurement.
+        #[arg(long, default_value_t = 60)]
+        frames: usize,
+        /// One JSON line.
+        #[arg(long)]
+        json: bool,
+    },
     /// Navmesh build time and memory, and geodesic queries per second.
     Nav {
         /// Scenes to measure (any format `scene info` takes); without any, a generated apartment.
@@ -56,6 +79,9 @@ pub fn peak_rss() -> Option<u64> {
 pub fn run(cmd: BenchCommand) -> Result<()> {
     match cmd {
         BenchCommand::Map { frames, dim } => bench_map(frames, dim),
+        BenchCommand::Render { scene, poses, width, height, hfov, frames, json } => {
+            crate::render_cmd::bench(&scene, poses, (width, height, hfov), frames, json)
+        }
         BenchCommand::Nav { scenes, queries, goals, objectnav } => bench_nav(scenes, queries, goals, objectnav),
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
     }

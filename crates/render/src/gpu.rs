@@ -60,6 +60,40 @@ struct Draw {
     first: u32,
     count: u32,
     material: usize,
+    min: glam::Vec3,
+    max: glam::Vec3,
+}
+
+/// Which sensors to read back (all three are drawn in one pass).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sensors {
+    /// RGB.
+    pub rgb: bool,
+    /// Depth.
+    pub depth: bool,
+    /// Semantic.
+    pub semantic: bool,
+}
+
+impl Sensors {
+    /// All three.
+    pub const ALL: Sensors = Sensors { rgb: true, depth: true, semantic: true };
+}
+
+/// Whether the box `[min, max]` lies entirely outside one of the frustum planes of `m` (view-projection).
+fn outside_frustum(m: &glam::Mat4, min: glam::Vec3, max: glam::Vec3) -> bool {
+    let r = [m.row(0), m.row(1), m.row(2), m.row(3)];
+    // Left, right, bottom, top, near (z ≥ 0 in wgpu's NDC), far.
+    let planes = [r[3] + r[0], r[3] - r[0], r[3] + r[1], r[3] - r[1], r[2], r[3] - r[2]];
+    planes.iter().any(|p| {
+        // The box corner farthest along the plane normal.
+        let c = glam::Vec3::new(
+            if p.x >= 0.0 { max.x } else { min.x },
+            if p.y >= 0.0 { max.y } else { min.y },
+            if p.z >= 0.0 { max.z } else { min.z },
+        );
+        p.truncate().dot(c) + p.w < 0.0
+    })
 }
 
 /// A scene uploaded to the GPU.
@@ -291,7 +325,14 @@ impl Renderer {
             }
             let first = indices.len() as u32;
             indices.extend(m.triangles.iter().flat_map(|t| t.map(|k| k + base)));
-            draws.push(Draw { first, count: m.triangles.len() as u32 * 3, material: m.material });
+            let b = modnav_scene::Aabb::from_points(m.positions.iter().copied());
+            draws.push(Draw {
+                first,
+                count: m.triangles.len() as u32 * 3,
+                material: m.material,
+                min: b.min,
+                max: b.max,
+            });
         }
         if vertices.is_empty() {
             vertices.push(Vertex::zeroed());
@@ -394,6 +435,18 @@ impl Renderer {
 
     /// Renders RGB, depth and semantic from a camera `pose` (world frame, looking down its −Z).
     pub fn render(&mut self, scene: &GpuScene, pose: &Pose, k: &Intrinsics) -> Result<Frame, RenderError> {
+        self.render_sensors(scene, pose, k, Sensors::ALL)
+    }
+
+    /// Renders and reads back only the `sensors` asked for (the others come back empty, 0×0).
+    /// Meshes whose bounding box lies outside the view frustum are not drawn.
+    pub fn render_sensors(
+        &mut self,
+        scene: &GpuScene,
+        pose: &Pose,
+        k: &Intrinsics,
+        sensors: Sensors,
+    ) -> Result<Frame, RenderError> {
         let view = pose.matrix().inverse();
         let proj =
             glam::camera::rh::proj::directx::perspective(k.vfov(), k.width as f32 / k.height as f32, k.near, k.far);
@@ -430,7 +483,11 @@ impl Renderer {
             pass.set_bind_group(0, &self.camera_bg, &[]);
             pass.set_vertex_buffer(0, scene.vertices.slice(..));
             pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+            let vp = proj * view;
             for d in &scene.draws {
+                if outside_frustum(&vp, d.min, d.max) {
+                    continue;
+                }
                 if let Some(bg) = scene.materials.get(d.material) {
                     pass.set_bind_group(1, bg, &[]);
                     pass.draw_indexed(d.first..d.first + d.count, 0, 0..1);
@@ -438,7 +495,12 @@ impl Renderer {
             }
         }
         let mut offset = 0u64;
-        for (tex, row) in [&t.color, &t.depth_lin, &t.semantic].into_iter().zip(t.row) {
+        let wanted = [sensors.rgb, sensors.depth, sensors.semantic];
+        for ((tex, row), want) in [&t.color, &t.depth_lin, &t.semantic].into_iter().zip(t.row).zip(wanted) {
+            if !want {
+                offset += (row * h) as u64;
+                continue;
+            }
             enc.copy_texture_to_buffer(
                 tex.as_image_copy(),
                 wgpu::TexelCopyBufferInfo {

@@ -5,7 +5,7 @@
 pub mod gpu;
 pub mod raycast;
 
-pub use gpu::{Backend, Frame, GpuScene, Renderer};
+pub use gpu::{Backend, Frame, GpuScene, Renderer, Sensors};
 pub use raycast::RaycastSensor;
 
 /// Why rendering failed.

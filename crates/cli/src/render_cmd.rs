@@ -33,13 +33,13 @@ fn png(path: &Path, w: u32, h: u32, rgb: Vec<u8>) -> Result<()> {
     Ok(())
 }
 
+/// Black for id 0 (stage / nothing), else a distinct colour per id.
 fn palette(id: u32) -> [u8; 3] {
     if id == 0 {
-        return [0, 0, 0];
+        [0, 0, 0]
+    } else {
+        modnav_map::viz::palette(id as usize - 1)
     }
-    let h = (id as f32 * 0.618_034) % 1.0;
-    let f = |o: f32| ((((h + o) * 6.0) % 6.0 - 3.0).abs() - 1.0).clamp(0.0, 1.0);
-    [(f(0.0) * 230.0 + 25.0) as u8, (f(2.0 / 3.0) * 230.0 + 25.0) as u8, (f(1.0 / 3.0) * 230.0 + 25.0) as u8]
 }
 
 fn intrinsics(width: u32, height: u32, hfov: f32) -> Result<Intrinsics> {

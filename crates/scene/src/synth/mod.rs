@@ -128,6 +128,22 @@ fn wall(m: &mut MeshBuilder, w: Wall, holes: &[Hole], k: u32) {
     }
 }
 
+/// Builds wall `w`; an interior wall gets a doorway at a random place along it, and the floor in
+/// front of the doorway on both sides is kept free of furniture.
+fn edge(m: &mut MeshBuilder, w: Wall, interior: bool, rng: &mut Rng, keepout: &mut Vec<[f32; 5]>, level: u32, k: u32) {
+    let mut holes = Vec::new();
+    if interior {
+        let (a, b) = door_at(rng, w.from, w.to);
+        keepout.push(if w.along_z {
+            [w.at - 1.0, a - 0.15, w.at + 1.0, b + 0.15, level as f32]
+        } else {
+            [a - 0.15, w.at - 1.0, b + 0.15, w.at + 1.0, level as f32]
+        });
+        holes.push((a, b, w.y0, w.y0 + DOOR.1));
+    }
+    wall(m, w, &holes, k);
+}
+
 struct Stage {
     floor: MeshBuilder,
     walls: MeshBuilder,
@@ -211,34 +227,10 @@ fn layout(opts: &GenOptions, rng: &mut Rng) -> (Vec<Room>, Stage, Vec<[f32; 5]>,
                     st.ceiling.quad(Vec3::new(room.x0, y + CEILING, room.z0), u, v, k);
                 }
                 // East edge (x = x1) and south edge (z = z1): interior with a door, or exterior.
-                let east_inner = c + 1 < cols && occupied(c + 1, r);
-                let holes = if east_inner {
-                    let (a, b) = door_at(rng, room.z0, room.z1);
-                    keepout.push([room.x1 - 1.0, a - 0.15, room.x1 + 1.0, b + 0.15, level as f32]);
-                    vec![(a, b, y, y + DOOR.1)]
-                } else {
-                    vec![]
-                };
-                wall(
-                    &mut st.walls,
-                    Wall { along_z: true, at: room.x1, from: room.z0, to: room.z1, y0: y, y1: y + CEILING },
-                    &holes,
-                    k,
-                );
-                let south_inner = r + 1 < rows && occupied(c, r + 1);
-                let holes = if south_inner {
-                    let (a, b) = door_at(rng, room.x0, room.x1);
-                    keepout.push([a - 0.15, room.z1 - 1.0, b + 0.15, room.z1 + 1.0, level as f32]);
-                    vec![(a, b, y, y + DOOR.1)]
-                } else {
-                    vec![]
-                };
-                wall(
-                    &mut st.walls,
-                    Wall { along_z: false, at: room.z1, from: room.x0, to: room.x1, y0: y, y1: y + CEILING },
-                    &holes,
-                    k,
-                );
+                let east = Wall { along_z: true, at: room.x1, from: room.z0, to: room.z1, y0: y, y1: y + CEILING };
+                edge(&mut st.walls, east, c + 1 < cols && occupied(c + 1, r), rng, &mut keepout, level, k);
+                let south = Wall { along_z: false, at: room.z1, from: room.x0, to: room.x1, y0: y, y1: y + CEILING };
+                edge(&mut st.walls, south, r + 1 < rows && occupied(c, r + 1), rng, &mut keepout, level, k);
                 if c == 0 {
                     wall(
                         &mut st.walls,

@@ -308,7 +308,7 @@ impl NavMesh {
         // Heap items: (key, corner·2 + lazy). A lazy item stands for the unverified start edge,
         // keyed by its Euclidean lower bound.
         let lazy_items: Vec<Item> = (0..n)
-            .filter(|&c| self.island[graph.corners[c] as usize] == isl)
+            .filter(|&c| self.island[graph.corners[c] as usize] == isl && taut(graph.diag[c], pa - graph.points[c]))
             .map(|c| Item((graph.points[c] - pa).length() + h(c), (c as u32) * 2 + 1))
             .filter(|it| it.0 < best_len)
             .collect();
@@ -327,9 +327,6 @@ impl NavMesh {
                 }
                 start_checked[c] = true;
                 let p = graph.points[c];
-                if !taut(graph.diag[c], pa - p) {
-                    continue;
-                }
                 if let Some((end, len)) = self.line_of_sight(pa, na, p) {
                     if self.reached(end, p, graph.corners[c]) && len < dist[c] {
                         dist[c] = len;

@@ -75,7 +75,6 @@ impl ObstacleMapConfig {
 pub struct ObstacleMap {
     cfg: ObstacleMapConfig,
     obstacles: BitGrid,
-    blocked: BitGrid,
     navigable: BitGrid,
     explored: BitGrid,
     trajectory: Vec<(f32, f32)>,
@@ -85,12 +84,10 @@ impl ObstacleMap {
     /// An empty map.
     pub fn new(cfg: ObstacleMapConfig) -> Self {
         let spec = cfg.grid;
-        let blocked = BitGrid::new(spec);
         Self {
             cfg,
             obstacles: BitGrid::new(spec),
             navigable: BitGrid { spec, data: vec![true; spec.len()] },
-            blocked,
             explored: BitGrid::new(spec),
             trajectory: Vec::new(),
         }
@@ -171,14 +168,12 @@ impl Mapper for ObstacleMap {
                     if self.obstacles.get(c) == Some(false) {
                         self.obstacles.set(c, true);
                         stats.cells_written += 1;
-                        raster::stamp(&mut self.blocked, c, k);
+                        // Navigable is the complement of the dilated obstacles: clear the block.
+                        raster::stamp(&mut self.navigable, c, k, false);
                     }
                 }
                 None => stats.dropped_outside += 1,
             }
-        }
-        for (n, b) in self.navigable.data.iter_mut().zip(&self.blocked.data) {
-            *n = !*b;
         }
         stats.cells_written += self.reveal(geo);
         self.trajectory.push((geo.pose.x, geo.pose.y));
@@ -193,7 +188,7 @@ impl Mapper for ObstacleMap {
                 LayerView::Bool("navigable", &self.navigable),
                 LayerView::Bool("explored", &self.explored),
             ],
-            bytes: self.obstacles.bytes() + self.blocked.bytes() + self.navigable.bytes() + self.explored.bytes(),
+            bytes: self.obstacles.bytes() + self.navigable.bytes() + self.explored.bytes(),
         }
     }
 

@@ -53,15 +53,15 @@ pub fn close(src: &BitGrid, k: usize) -> BitGrid {
     erode(&dilate(src, k), k)
 }
 
-/// Sets the `k×k` block centred on `c` (clipped to the grid); returns how many cells changed.
-pub fn stamp(dst: &mut BitGrid, c: Cell, k: usize) -> usize {
+/// Sets the `k×k` block centred on `c` (clipped to the grid) to `value`; returns how many cells changed.
+pub fn stamp(dst: &mut BitGrid, c: Cell, k: usize, value: bool) -> usize {
     let r = ((k | 1) / 2) as i32;
     let mut changed = 0;
     for dy in -r..=r {
         for dx in -r..=r {
             let n = Cell { ix: c.ix + dx, iy: c.iy + dy };
-            if dst.get(n) == Some(false) {
-                dst.set(n, true);
+            if dst.get(n) == Some(!value) {
+                dst.set(n, value);
                 changed += 1;
             }
         }
@@ -173,7 +173,7 @@ mod tests {
         assert_eq!(d.get(Cell { ix: 4, iy: 10 }), Some(true));
         assert_eq!(d.get(Cell { ix: 3, iy: 7 }), Some(false));
         let mut s = grid(15);
-        assert_eq!(stamp(&mut s, Cell { ix: 7, iy: 7 }, 7), 49);
+        assert_eq!(stamp(&mut s, Cell { ix: 7, iy: 7 }, 7, true), 49);
         assert_eq!(s, d);
     }
 

@@ -93,6 +93,25 @@ fn islands(p: &PolygonNavmesh) -> usize {
     (0..n).filter(|&i| find(&mut parent, i) == i).count()
 }
 
+/// `n` random pairs on modnav's island 0, at least 1 m apart and inside Recast's polygons (points
+/// within a cell of Recast's boundary may fall outside them), with modnav's geodesic and the
+/// Recast+polyanya path length.
+fn geodesic_pairs(ours: &Navigator, mesh: &polyanya::Mesh, seed: u64, n: usize) -> Vec<(Vec3, Vec3, f32, f32)> {
+    let mut rng = Rng::new(seed);
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n {
+        let a = ours.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
+        let b = ours.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
+        let (a2, b2) = (Vec2::new(a.x, a.z), Vec2::new(b.x, b.z));
+        if !mesh.point_in_mesh(a2) || !mesh.point_in_mesh(b2) || (a2 - b2).length() < 1.0 {
+            continue;
+        }
+        let Some(path) = mesh.path(a2, b2) else { continue };
+        out.push((a, b, ours.geodesic_distance(a, b), path.length));
+    }
+    out
+}
+
 #[test]
 fn generated_apartments_agree_with_recast() {
     let s = NavSettings::objectnav();
@@ -117,22 +136,11 @@ fn generated_apartments_agree_with_recast() {
         );
         assert!((oa - ra).abs() / ra < 0.05, "seed {seed}: area {oa} m² vs Recast {ra} m²");
         let mesh = polyanya::Mesh::try_from(polyanya::RecastFullMesh::new(poly, detail)).unwrap();
-        let mut rng = Rng::new(seed);
-        let (mut compared, mut worst) = (0, 0f32);
-        while compared < 40 {
-            let a = ours.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
-            let b = ours.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
-            let (a2, b2) = (Vec2::new(a.x, a.z), Vec2::new(b.x, b.z));
-            // Points within a cell of Recast's boundary may fall outside its polygons: skip those.
-            if !mesh.point_in_mesh(a2) || !mesh.point_in_mesh(b2) || (a2 - b2).length() < 1.0 {
-                continue;
-            }
-            let Some(path) = mesh.path(a2, b2) else { continue };
-            let g = ours.geodesic_distance(a, b);
-            let err = (g - path.length).abs() / path.length;
+        let mut worst = 0f32;
+        for (a, b, g, r) in geodesic_pairs(&ours, &mesh, seed, 40) {
+            let err = (g - r).abs() / r;
             worst = worst.max(err);
-            assert!(err < 0.02, "seed {seed}: geodesic {g} vs Recast+polyanya {} from {a:?} to {b:?}", path.length);
-            compared += 1;
+            assert!(err < 0.02, "seed {seed}: geodesic {g} vs Recast+polyanya {r} from {a:?} to {b:?}");
         }
         eprintln!(
             "seed {seed}: islands {}, area {oa:.2} vs {ra:.2} m², worst geodesic error {:.2} %",
@@ -160,21 +168,9 @@ fn scene_file_agrees_with_recast() {
     let (ra, oa) = (area(&polygons_xz(&poly)), ours.mesh.area());
     let ri = islands(&poly);
     let mesh = polyanya::Mesh::try_from(polyanya::RecastFullMesh::new(poly, detail)).unwrap();
-    let mut rng = Rng::new(7);
-    let (mut n, mut worst, mut sum) = (0, 0f32, 0f32);
-    while n < 200 {
-        let a = ours.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
-        let b = ours.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
-        let (a2, b2) = (Vec2::new(a.x, a.z), Vec2::new(b.x, b.z));
-        if !mesh.point_in_mesh(a2) || !mesh.point_in_mesh(b2) || (a2 - b2).length() < 1.0 {
-            continue;
-        }
-        let Some(p) = mesh.path(a2, b2) else { continue };
-        let e = (ours.geodesic_distance(a, b) - p.length).abs() / p.length;
-        worst = worst.max(e);
-        sum += e;
-        n += 1;
-    }
+    let pairs = geodesic_pairs(&ours, &mesh, 7, 200);
+    let errs: Vec<f32> = pairs.iter().map(|(_, _, g, r)| (g - r).abs() / r).collect();
+    let (n, sum, worst) = (errs.len(), errs.iter().sum::<f32>(), errs.iter().cloned().fold(0f32, f32::max));
     eprintln!(
         "{path}: Recast build {recast_s:.2} s, modnav build + graph {ours_s:.2} s; islands {} vs {ri}; area {oa:.2} vs {ra:.2} m²; geodesic error mean {:.2} %, worst {:.2} % over {n} pairs",
         ours.mesh.num_islands(),

@@ -91,7 +91,11 @@ impl NavMesh {
                             continue;
                         }
                         let (x0, z0) = (self.origin.0 + n.x as f32 * cs, self.origin.1 + n.z as f32 * cs);
-                        let q = Vec3::new(p.x.clamp(x0, x0 + cs), n.y, p.z.clamp(z0, z0 + cs));
+                        // Strictly inside the cell (by 1 mm, as the corner vertices), so that a point
+                        // on a cell edge (where `try_step` stops) is never traced through the blocked
+                        // neighbour.
+                        let e = 1e-3f32.min(0.25 * cs);
+                        let q = Vec3::new(p.x.clamp(x0 + e, x0 + cs - e), n.y, p.z.clamp(z0 + e, z0 + cs - e));
                         let d = (q - p).length();
                         if best.is_none_or(|b| d < b.0) {
                             best = Some((d, q, i));
@@ -308,7 +312,11 @@ impl NavMesh {
         // Heap items: (key, corner·2 + lazy). A lazy item stands for the unverified start edge,
         // keyed by its Euclidean lower bound.
         let lazy_items: Vec<Item> = (0..n)
-            .filter(|&c| self.island[graph.corners[c] as usize] == isl && taut(graph.diag[c], pa - graph.points[c]))
+            .filter(|&c| {
+                // A start (almost) on a corner may leave through it in any direction.
+                let v = pa - graph.points[c];
+                self.island[graph.corners[c] as usize] == isl && (taut(graph.diag[c], v) || v.length() < 0.01)
+            })
             .map(|c| Item((graph.points[c] - pa).length() + h(c), (c as u32) * 2 + 1))
             .filter(|it| it.0 < best_len)
             .collect();
@@ -381,6 +389,43 @@ impl NavMesh {
             Some((k, points)) => (Path { length: best_len, points }, Some(k)),
             None => unreachable,
         }
+    }
+
+    /// habitat-sim's `distance_to_closest_obstacle`: the horizontal distance from `p` (snapped) to the
+    /// nearest edge of the navigable surface, searched up to `max_search` metres (returned when no
+    /// edge is closer); 0 when `p` cannot be snapped.
+    pub fn distance_to_closest_obstacle(&self, p: Vec3, max_search: f32) -> f32 {
+        let Some((q, start)) = self.snap(p) else { return 0.0 };
+        let cs = self.settings.cell_size;
+        let centre = |i: u32| {
+            let n = self.nodes[i as usize];
+            (self.origin.0 + (n.x as f32 + 0.5) * cs, self.origin.1 + (n.z as f32 + 0.5) * cs)
+        };
+        let mut best = max_search;
+        let mut seen = std::collections::HashSet::from([start]);
+        let mut queue = std::collections::VecDeque::from([start]);
+        while let Some(i) = queue.pop_front() {
+            let (cx, cz) = centre(i);
+            if (cx - q.x).hypot(cz - q.z) - cs > best {
+                continue;
+            }
+            for (d, &(dx, dz)) in DIRS.iter().enumerate().take(4) {
+                let j = self.links[i as usize][d];
+                if j == NONE {
+                    // The cell's edge towards the missing neighbour.
+                    let (ex, ez) = (cx + dx as f32 * 0.5 * cs, cz + dz as f32 * 0.5 * cs);
+                    let dist = if dx != 0 {
+                        (ex - q.x).abs().hypot(((q.z - cz).abs() - 0.5 * cs).max(0.0))
+                    } else {
+                        (ez - q.z).abs().hypot(((q.x - cx).abs() - 0.5 * cs).max(0.0))
+                    };
+                    best = best.min(dist);
+                } else if seen.insert(j) {
+                    queue.push_back(j);
+                }
+            }
+        }
+        best
     }
 
     /// `try_step(from, to)`: where the agent ends when moving straight from `from` towards `to`.

@@ -233,3 +233,21 @@ fn degenerate_and_empty_inputs_are_errors_not_panics() {
     let bad = NavSettings { cell_size: -1.0, ..s };
     assert!(NavMesh::from_triangles(vec![], vec![], &bad).is_err());
 }
+
+#[test]
+fn distance_to_closest_obstacle_is_the_wall_distance_less_the_radius() {
+    let s = settings();
+    let nav = room(-5.0, 5.0, -5.0, 5.0).nav(&s);
+    // Point 0.4 / 0.7 / 1.0 m from the east wall (x = 5), far from the others.
+    for d in [0.4f32, 0.7, 1.0] {
+        let p = Vec3::new(5.0 - d, 0.0, 0.3);
+        let c = nav.mesh.distance_to_closest_obstacle(p, 2.0);
+        // The surface ends one agent radius (rounded up to whole cells) from the wall.
+        assert!((c - (d - s.agent_radius)).abs() <= s.cell_size + 0.03, "d {d}: {c}");
+    }
+    // In the middle nothing is within the search radius.
+    assert_eq!(nav.mesh.distance_to_closest_obstacle(Vec3::new(0.0, 0.0, 0.0), 2.0), 2.0);
+    // A corner: both walls 0.5 m away → the surface edges ≈ 0.5 − r away.
+    let c = nav.mesh.distance_to_closest_obstacle(Vec3::new(4.5, 0.0, 4.5), 2.0);
+    assert!((c - (0.5 - s.agent_radius)).abs() <= s.cell_size + 0.03, "{c}");
+}

@@ -6,7 +6,9 @@
 //! * [`check`] — structural problems ([`ObjectNavDataset::problems`]) and navmesh validation
 //!   ([`check::validate_scene`]: starts and view points navigable, every goal with view points).
 
+pub mod builder;
 pub mod check;
+pub mod viewpoints;
 pub mod objectnav;
 
 pub use check::{Problem, ValidationReport};

@@ -38,6 +38,31 @@ pub struct Heightfield {
 
 const TILE: usize = 32;
 
+/// Tolerance (metres) of the cell bounds when triangles are clipped to them. A wall face lying
+/// exactly on a cell edge (an axis-aligned face at a multiple of the cell size) would otherwise be
+/// lost to rounding in both cells; it goes to the cell behind it (opposite its normal, where the
+/// solid is) and not to the open cell in front of it.
+const EDGE: f32 = 1e-4;
+
+/// How far to widen (positive) or narrow (negative) a cell's `(x_lo, x_hi, z_lo, z_hi)` bounds for a
+/// triangle with unit normal `n`. Along an axis the face is perpendicular to: widened on the side
+/// where the triangle's solid lies, narrowed on the side it faces. Along the other axes: narrowed
+/// both ways, so that a face ending exactly on a cell edge leaves no zero-width sliver (which would
+/// block the open cell beyond its end).
+fn edge_tolerances(n: Vec3) -> (f32, f32, f32, f32) {
+    let side = |c: f32| {
+        if c < -0.5 {
+            (EDGE, -EDGE)
+        } else if c > 0.5 {
+            (-EDGE, EDGE)
+        } else {
+            (-EDGE, -EDGE)
+        }
+    };
+    let (x, z) = (side(n.x), side(n.z));
+    (x.0, x.1, z.0, z.1)
+}
+
 fn clip(poly: &mut Vec<Vec3>, scratch: &mut Vec<Vec3>, axis: usize, bound: f32, keep_below: bool) {
     scratch.clear();
     let n = poly.len();
@@ -83,20 +108,21 @@ impl Heightfield {
                     let [a, b, c] = idx[tri as usize].map(|i| verts[i as usize]);
                     let lo = a.min(b).min(c);
                     let hi = a.max(b).max(c);
-                    let cx0 = (((lo.x - origin.0) / cs).floor() as isize).max(x0 as isize) as usize;
-                    let cx1 = (((hi.x - origin.0) / cs).floor() as isize).min(x1 as isize - 1);
-                    let cz0 = (((lo.z - origin.1) / cs).floor() as isize).max(z0 as isize) as usize;
-                    let cz1 = (((hi.z - origin.1) / cs).floor() as isize).min(z1 as isize - 1);
+                    let cx0 = (((lo.x - EDGE - origin.0) / cs).floor() as isize).max(x0 as isize) as usize;
+                    let cx1 = (((hi.x + EDGE - origin.0) / cs).floor() as isize).min(x1 as isize - 1);
+                    let cz0 = (((lo.z - EDGE - origin.1) / cs).floor() as isize).max(z0 as isize) as usize;
+                    let cz1 = (((hi.z + EDGE - origin.1) / cs).floor() as isize).min(z1 as isize - 1);
                     if cx1 < cx0 as isize || cz1 < cz0 as isize {
                         continue;
                     }
+                    let tol = edge_tolerances((b - a).cross(c - a).normalize_or_zero());
                     for cz in cz0..=cz1 as usize {
                         // Clip to the row's z slab once, then to each cell's x slab.
                         row.clear();
                         row.extend_from_slice(&[a, b, c]);
                         let zlo = origin.1 + cz as f32 * cs;
-                        clip(&mut row, &mut scratch, 2, zlo, false);
-                        clip(&mut row, &mut scratch, 2, zlo + cs, true);
+                        clip(&mut row, &mut scratch, 2, zlo - tol.2, false);
+                        clip(&mut row, &mut scratch, 2, zlo + cs + tol.3, true);
                         if row.len() < 3 {
                             continue;
                         }
@@ -104,8 +130,8 @@ impl Heightfield {
                             poly.clear();
                             poly.extend_from_slice(&row);
                             let xlo = origin.0 + cx as f32 * cs;
-                            clip(&mut poly, &mut scratch, 0, xlo, false);
-                            clip(&mut poly, &mut scratch, 0, xlo + cs, true);
+                            clip(&mut poly, &mut scratch, 0, xlo - tol.0, false);
+                            clip(&mut poly, &mut scratch, 0, xlo + cs + tol.1, true);
                             if poly.len() < 3 {
                                 continue;
                             }

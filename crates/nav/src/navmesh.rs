@@ -1,7 +1,8 @@
 //! Building the navigable surface: walkable spans of the heightfield with enough clearance,
 //! Recast's three filters, links between neighbouring cells within `agent_max_climb`, erosion by
-//! the agent radius (Recast's chamfer distance, `ceil(r/cs)` cells), small pieces dropped, islands.
+//! the agent radius (Euclidean, corners rounded), small pieces dropped, islands.
 
+use std::collections::BinaryHeap;
 use crate::heightfield::{Heightfield, Span};
 use crate::settings::NavSettings;
 use crate::NavError;
@@ -259,40 +260,72 @@ impl NavMesh {
         nm
     }
 
-    /// Nodes to keep after eroding by the agent radius (chamfer 2/3 distance from the border,
-    /// kept where it is at least `2·ceil(r/cs)`, as Recast's `rcErodeWalkableArea`).
+    /// Nodes to keep after eroding by the agent radius: those whose cell centre lies at least
+    /// `agent_radius` (Euclidean, horizontal) from the border of the walkable cells. The border is
+    /// every cell edge without an orthogonal link and every cell corner without its diagonal link
+    /// (a convex obstacle corner), so corners are rounded by the radius as the agent's disc sweeps
+    /// them. Distances come from nearest-border-point propagation over the links (a vector distance
+    /// transform), exact for straight walls and corners.
     fn erosion_mask(&self) -> Vec<bool> {
-        let r = (self.settings.agent_radius / self.settings.cell_size - 1e-4).ceil().max(0.0) as u32;
-        if r == 0 {
+        let r = self.settings.agent_radius;
+        if r <= 0.0 {
             return vec![true; self.nodes.len()];
         }
+        let cs = self.settings.cell_size;
         let n = self.nodes.len();
-        let mut dist = vec![u32::MAX; n];
-        for (i, l) in self.links.iter().enumerate() {
-            if l[..4].contains(&NONE) {
-                dist[i] = 0;
-            }
-        }
-        // Two chamfer passes over the node order (columns are in z-major, x-minor order).
-        let relax = |dist: &mut Vec<u32>, order: &mut dyn Iterator<Item = usize>| {
-            for i in order {
-                for d in 0..8 {
-                    let j = self.links[i][d];
-                    if j != NONE && dist[j as usize] != u32::MAX {
-                        let w = if d < 4 { 2 } else { 3 };
-                        let cand = dist[j as usize] + w;
-                        if cand < dist[i] {
-                            dist[i] = cand;
-                        }
-                    }
+        let centre = |i: usize| {
+            let nd = self.nodes[i];
+            (self.origin.0 + (nd.x as f32 + 0.5) * cs, self.origin.1 + (nd.z as f32 + 0.5) * cs)
+        };
+        let mut dist = vec![f32::INFINITY; n];
+        let mut nearest = vec![(0f32, 0f32); n];
+        let mut heap = BinaryHeap::new();
+        for i in 0..n {
+            let (cx, cz) = centre(i);
+            let l = &self.links[i];
+            for (d, &(dx, dz)) in DIRS.iter().enumerate() {
+                if l[d] != NONE {
+                    continue;
+                }
+                // Missing orthogonal link: the shared edge (its midpoint is the nearest point to
+                // this centre); missing diagonal with both orthogonal links: the shared corner.
+                let is_diag = d >= 4;
+                if is_diag && (l[if dx > 0 { 0 } else { 2 }] == NONE || l[if dz > 0 { 1 } else { 3 }] == NONE) {
+                    continue;
+                }
+                let p = (cx + dx as f32 * 0.5 * cs, cz + dz as f32 * 0.5 * cs);
+                let dd = (p.0 - cx).hypot(p.1 - cz);
+                if dd < dist[i] {
+                    dist[i] = dd;
+                    nearest[i] = p;
                 }
             }
-        };
-        for _ in 0..2 {
-            relax(&mut dist, &mut (0..n));
-            relax(&mut dist, &mut (0..n).rev());
+            if dist[i].is_finite() {
+                heap.push(std::cmp::Reverse((dist[i].to_bits(), i as u32)));
+            }
         }
-        dist.iter().map(|&d| d >= 2 * r).collect()
+        let limit = r + 2.0 * cs;
+        while let Some(std::cmp::Reverse((dk, i))) = heap.pop() {
+            let i = i as usize;
+            if f32::from_bits(dk) > dist[i] {
+                continue;
+            }
+            let p = nearest[i];
+            for &j in &self.links[i] {
+                if j == NONE {
+                    continue;
+                }
+                let j = j as usize;
+                let (cx, cz) = centre(j);
+                let dd = (p.0 - cx).hypot(p.1 - cz);
+                if dd < dist[j] - 1e-6 && dd <= limit {
+                    dist[j] = dd;
+                    nearest[j] = p;
+                    heap.push(std::cmp::Reverse((dd.to_bits(), j as u32)));
+                }
+            }
+        }
+        dist.iter().map(|&d| d >= r - 1e-5).collect()
     }
 
     fn retain(self, keep: &[bool]) -> NavMesh {

@@ -124,6 +124,7 @@ fn l_corridor_and_pillar_match_the_inflated_oracle() {
     let (a, b) = ((1.0, 0.75), (5.25, 5.0));
     let g = l.geodesic_distance(Vec3::new(a.0, 0.0, a.1), Vec3::new(b.0, 0.0, b.1)) as f64;
     let o = oracle(a, b, &[[0.0, 1.5, 4.5, 6.1]], s.agent_radius);
+
     assert!((g - o).abs() / o < 0.01, "L corridor: {g} vs oracle {o}");
     // A 1 m square pillar in a 10 m room, straight line blocked.
     let p = room(-5.0, 5.0, -5.0, 5.0).aabox([-0.5, 0.0, -0.5], [0.5, 2.5, 0.5]).nav(&s);

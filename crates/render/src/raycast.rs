@@ -41,6 +41,25 @@ impl RaycastSensor {
         Some(Self { mesh, ids })
     }
 
+    fn pixel(&self, pose: &Pose, k: &Intrinsics, f: f32, c: (f32, f32), u: u32, v: u32) -> (f32, u32) {
+        // Camera-frame direction with unit length along the optical axis (−Z): time of impact = z-depth.
+        let dir_cam = Vec3::new((u as f32 + 0.5 - c.0) / f, -(v as f32 + 0.5 - c.1) / f, -1.0);
+        let ray = Ray::new(pose.position, pose.rotation * dir_cam);
+        match self.mesh.cast_local_ray_and_get_normal(&ray, k.far, false) {
+            // `subshape` is the index of the triangle that was hit.
+            Some(hit) if hit.time_of_impact >= k.near => {
+                (hit.time_of_impact, self.ids.get(hit.subshape as usize).copied().unwrap_or(0))
+            }
+            _ => (0.0, 0),
+        }
+    }
+
+    /// z-depth and instance id at the given pixels only (what a full render would give there).
+    pub fn pixels(&self, pose: &Pose, k: &Intrinsics, pixels: &[(u32, u32)]) -> Vec<(f32, u32)> {
+        let (f, c) = (k.focal(), (k.width as f32 * 0.5, k.height as f32 * 0.5));
+        pixels.iter().map(|&(u, v)| self.pixel(pose, k, f, c, u, v)).collect()
+    }
+
     /// Renders z-depth (metres; 0 where no surface lies within `k.far`) and instance ids (0 there too).
     pub fn render(&self, pose: &Pose, k: &Intrinsics) -> (DepthF32, SemanticU32) {
         let (w, h) = (k.width, k.height);
@@ -53,15 +72,7 @@ impl RaycastSensor {
                 let mut s = vec![0u32; w as usize];
                 for u in 0..w {
                     // Camera-frame direction with unit length along the optical axis (−Z).
-                    let dir_cam = Vec3::new((u as f32 + 0.5 - cx) / f, -(v as f32 + 0.5 - cy) / f, -1.0);
-                    let ray = Ray::new(pose.position, pose.rotation * dir_cam);
-                    if let Some(hit) = self.mesh.cast_local_ray_and_get_normal(&ray, k.far, false) {
-                        if hit.time_of_impact >= k.near {
-                            d[u as usize] = hit.time_of_impact;
-                            // `subshape` is the index of the triangle that was hit.
-                            s[u as usize] = self.ids.get(hit.subshape as usize).copied().unwrap_or(0);
-                        }
-                    }
+                    (d[u as usize], s[u as usize]) = self.pixel(pose, k, f, (cx, cy), u, v);
                 }
                 (d, s)
             })

@@ -1,0 +1,72 @@
+//! Policies: what chooses the next action from an observation.
+
+use modnav_core::Rng;
+use modnav_sim::{Action, DistanceTo, EpisodeSpec, GreedyFollower, NavSpace, Observation, Simulator};
+use serde::{Deserialize, Serialize};
+
+/// A policy the runner drives. It is reset at each episode start with a seeded generator.
+pub trait Policy: Send {
+    /// The policy's name for results.
+    fn name(&self) -> &str;
+    /// Whether it needs rendered observations (RGB/depth/semantic).
+    fn needs_images(&self) -> bool;
+    /// Starts an episode.
+    fn reset(&mut self, spec: &EpisodeSpec, sim: &Simulator, rng: Rng);
+    /// The next action.
+    fn act(&mut self, obs: &Observation, sim: &Simulator) -> Action;
+}
+
+/// The policies `modnav eval --agent` knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PolicyKind {
+    /// The greedy geodesic follower on the true navmesh.
+    Oracle,
+}
+
+impl std::str::FromStr for PolicyKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "oracle" => Ok(PolicyKind::Oracle),
+            other => Err(format!("unknown agent `{other}` (expected: oracle)")),
+        }
+    }
+}
+
+/// The oracle: habitat-sim's greedy geodesic follower on the true navmesh, to the nearest view
+/// point of any goal (DistanceToGoal's targets), stopping once the geodesic distance is below
+/// `goal_radius` (the success distance by default). It escapes wall-hugging dead ends instead of
+/// stopping on the follower's ERROR (see [`GreedyFollower::escape_on_error`]).
+pub struct OraclePolicy {
+    follower: GreedyFollower,
+    targets: Vec<glam::Vec3>,
+    /// Whether the follower plans to view points or goal positions.
+    pub distance_to: DistanceTo,
+}
+
+impl OraclePolicy {
+    /// An oracle stopping below `goal_radius` metres, with the agent's step and turn sizes.
+    pub fn new(goal_radius: f32, forward: f32, turn_deg: f32, distance_to: DistanceTo) -> Self {
+        let mut follower = GreedyFollower::new(goal_radius, forward, turn_deg);
+        follower.escape_on_error = true;
+        Self { follower, targets: Vec::new(), distance_to }
+    }
+}
+
+impl Policy for OraclePolicy {
+    fn name(&self) -> &str {
+        "oracle"
+    }
+    fn needs_images(&self) -> bool {
+        false
+    }
+    fn reset(&mut self, spec: &EpisodeSpec, _sim: &Simulator, _rng: Rng) {
+        self.follower.reset();
+        self.targets = spec.targets(self.distance_to).to_vec();
+    }
+    fn act(&mut self, obs: &Observation, sim: &Simulator) -> Action {
+        let space = NavSpace { nav: &sim.nav, goals: &self.targets, sliding: sim.config.allow_sliding };
+        self.follower.next_action(&space, obs.state.position, obs.state.rotation).unwrap_or(Action::Stop)
+    }
+}

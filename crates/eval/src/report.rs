@@ -1,0 +1,288 @@
+//! Summaries of `results.jsonl`: means with 95 % confidence intervals, overall and per category,
+//! as `summary.json`, `summary.csv` and `summary.md`; and merging shard outputs.
+//!
+//! Intervals: Wilson score interval for the success rate (a proportion; well behaved at 0 % and
+//! 100 %), normal approximation `mean ± 1.96·s/√n` (sample standard deviation) for SPL, SoftSPL,
+//! DistanceToGoal and steps. Episodes recorded as errors are counted but left out of the means;
+//! an infinite final DistanceToGoal (unreachable) is left out of the DTG mean.
+
+use crate::runner::{read_results, EpisodeResult};
+use crate::EvalError;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A mean with its 95 % confidence interval.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MeanCi {
+    /// The mean.
+    pub mean: f64,
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound.
+    pub hi: f64,
+}
+
+impl MeanCi {
+    /// Mean ± 1.96·s/√n (NaN for no values).
+    pub fn normal(values: &[f64]) -> Self {
+        let n = values.len() as f64;
+        if values.is_empty() {
+            return Self { mean: f64::NAN, lo: f64::NAN, hi: f64::NAN };
+        }
+        let mean = values.iter().sum::<f64>() / n;
+        let var = if values.len() > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+        let h = 1.96 * (var / n).sqrt();
+        Self { mean, lo: mean - h, hi: mean + h }
+    }
+
+    /// The Wilson score interval of `k` successes in `n` trials.
+    pub fn wilson(k: usize, n: usize) -> Self {
+        if n == 0 {
+            return Self { mean: f64::NAN, lo: f64::NAN, hi: f64::NAN };
+        }
+        let (z, nf) = (1.96f64, n as f64);
+        let p = k as f64 / nf;
+        let denom = 1.0 + z * z / nf;
+        let centre = (p + z * z / (2.0 * nf)) / denom;
+        let half = z * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt() / denom;
+        Self { mean: p, lo: (centre - half).max(0.0), hi: (centre + half).min(1.0) }
+    }
+}
+
+/// Aggregates over a set of episodes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Stats {
+    /// Episodes that ran.
+    pub episodes: usize,
+    /// Episodes recorded as errors.
+    pub errors: usize,
+    /// Success rate.
+    pub success: MeanCi,
+    /// SPL.
+    pub spl: MeanCi,
+    /// SoftSPL.
+    pub soft_spl: MeanCi,
+    /// Final DistanceToGoal, metres (finite values only).
+    pub distance_to_goal: MeanCi,
+    /// Steps.
+    pub steps: MeanCi,
+}
+
+impl Stats {
+    fn of(rs: &[&EpisodeResult]) -> Self {
+        let ok: Vec<&&EpisodeResult> = rs.iter().filter(|r| r.error.is_none()).collect();
+        let col = |f: &dyn Fn(&EpisodeResult) -> Option<f64>| ok.iter().filter_map(|r| f(r)).collect::<Vec<f64>>();
+        let k = ok.iter().filter(|r| r.success == Some(true)).count();
+        Stats {
+            episodes: ok.len(),
+            errors: rs.len() - ok.len(),
+            success: MeanCi::wilson(k, ok.len()),
+            spl: MeanCi::normal(&col(&|r| r.spl)),
+            soft_spl: MeanCi::normal(&col(&|r| r.soft_spl)),
+            distance_to_goal: MeanCi::normal(&col(&|r| r.distance_to_goal)),
+            steps: MeanCi::normal(&col(&|r| Some(r.steps as f64))),
+        }
+    }
+}
+
+/// Per-step time breakdown, milliseconds per step averaged over all steps.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct StepTimes {
+    /// Total steps.
+    pub steps: u64,
+    /// Simulator (including rendering), ms/step.
+    pub sim_ms: f64,
+    /// Policy, ms/step.
+    pub policy_ms: f64,
+    /// Σ episode wall time, seconds.
+    pub wall_s: f64,
+}
+
+/// The summary of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Policy names seen.
+    pub policies: Vec<String>,
+    /// All episodes.
+    pub overall: Stats,
+    /// Per category.
+    pub categories: BTreeMap<String, Stats>,
+    /// Time breakdown.
+    pub time: StepTimes,
+    /// Error reasons by episode key.
+    pub errors: BTreeMap<String, String>,
+}
+
+/// Summarises results.
+pub fn summarize(results: &[EpisodeResult]) -> Summary {
+    let all: Vec<&EpisodeResult> = results.iter().collect();
+    let mut by_cat: BTreeMap<String, Vec<&EpisodeResult>> = BTreeMap::new();
+    for r in results {
+        by_cat.entry(r.category.clone()).or_default().push(r);
+    }
+    let mut policies: Vec<String> = results.iter().map(|r| r.policy.clone()).collect();
+    policies.sort();
+    policies.dedup();
+    let steps: u64 = results.iter().map(|r| r.steps as u64).sum();
+    let per = |s: f64| if steps > 0 { 1e3 * s / steps as f64 } else { 0.0 };
+    let time = StepTimes {
+        steps,
+        sim_ms: per(results.iter().map(|r| r.timing.sim_s).sum()),
+        policy_ms: per(results.iter().map(|r| r.timing.policy_s).sum()),
+        wall_s: results.iter().map(|r| r.wall_time_s).sum(),
+    };
+    Summary {
+        policies,
+        overall: Stats::of(&all),
+        categories: by_cat.iter().map(|(k, v)| (k.clone(), Stats::of(v))).collect(),
+        time,
+        errors: results.iter().filter_map(|r| r.error.clone().map(|e| (r.key.clone(), e))).collect(),
+    }
+}
+
+fn pct(m: &MeanCi) -> String {
+    if m.mean.is_nan() {
+        return "–".into();
+    }
+    format!("{:.1} [{:.1}, {:.1}]", 100.0 * m.mean, 100.0 * m.lo, 100.0 * m.hi)
+}
+
+fn num(m: &MeanCi) -> String {
+    if m.mean.is_nan() {
+        return "–".into();
+    }
+    format!("{:.3} [{:.3}, {:.3}]", m.mean, m.lo, m.hi)
+}
+
+/// The Markdown table: one row per category and one overall, with 95 % intervals.
+pub fn markdown(s: &Summary) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "| category | episodes | errors | SR % [95% CI] | SPL % [95% CI] | SoftSPL % [95% CI] | DTG m [95% CI] | steps |");
+    let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|---:|---:|");
+    let row = |out: &mut String, name: &str, st: &Stats| {
+        let _ = writeln!(
+            out,
+            "| {name} | {} | {} | {} | {} | {} | {} | {:.0} |",
+            st.episodes,
+            st.errors,
+            pct(&st.success),
+            pct(&st.spl),
+            pct(&st.soft_spl),
+            num(&st.distance_to_goal),
+            st.steps.mean
+        );
+    };
+    for (k, st) in &s.categories {
+        row(&mut out, k, st);
+    }
+    row(&mut out, "**all**", &s.overall);
+    let _ = writeln!(
+        out,
+        "\nPer step: simulator {:.2} ms, policy {:.2} ms ({} steps, {:.1} s of episode wall time).",
+        s.time.sim_ms, s.time.policy_ms, s.time.steps, s.time.wall_s
+    );
+    out
+}
+
+/// The CSV: `category,episodes,errors,sr,sr_lo,sr_hi,spl,spl_lo,spl_hi,soft_spl,…,dtg,…,steps`.
+pub fn csv(s: &Summary) -> String {
+    let mut out = String::from(
+        "category,episodes,errors,sr,sr_lo,sr_hi,spl,spl_lo,spl_hi,soft_spl,soft_spl_lo,soft_spl_hi,dtg,dtg_lo,dtg_hi,steps\n",
+    );
+    let f = |m: &MeanCi| format!("{:.6},{:.6},{:.6}", m.mean, m.lo, m.hi);
+    let mut row = |name: &str, st: &Stats| {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{:.3}",
+            name.replace(',', ";"),
+            st.episodes,
+            st.errors,
+            f(&st.success),
+            f(&st.spl),
+            f(&st.soft_spl),
+            f(&st.distance_to_goal),
+            st.steps.mean
+        );
+    };
+    for (k, st) in &s.categories {
+        row(k, st);
+    }
+    row("all", &s.overall);
+    out
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), EvalError> {
+    modnav_dataset::objectnav::write_atomic(path, bytes).map_err(EvalError::from)
+}
+
+/// Writes results as JSON lines, atomically.
+pub fn write_results(path: &Path, results: &[EpisodeResult]) -> Result<(), EvalError> {
+    let mut bytes = Vec::new();
+    for r in results {
+        bytes.extend(serde_json::to_vec(r).expect("results serialise"));
+        bytes.push(b'\n');
+    }
+    write(path, &bytes)
+}
+
+/// Writes `summary.json`, `summary.csv` and `summary.md` into `dir`.
+pub fn write_reports(dir: &Path, s: &Summary) -> Result<(), EvalError> {
+    let mut json = serde_json::to_vec_pretty(s).expect("summary serialises");
+    json.push(b'\n');
+    write(&dir.join("summary.json"), &json)?;
+    write(&dir.join("summary.csv"), csv(s).as_bytes())?;
+    write(&dir.join("summary.md"), markdown(s).as_bytes())
+}
+
+/// `modnav eval merge`: combines the `results.jsonl` of several run folders (e.g. Slurm shards)
+/// into `out`, sorted by key. The same episode in two inputs is an error naming both folders.
+pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<Summary, EvalError> {
+    let mut all: BTreeMap<String, (EpisodeResult, PathBuf)> = BTreeMap::new();
+    for dir in inputs {
+        let path = dir.join("results.jsonl");
+        if !path.is_file() {
+            return Err(EvalError::Other(format!("{}: no results.jsonl to merge", dir.display())));
+        }
+        for r in read_results(&path, false)? {
+            if let Some((_, first)) = all.get(&r.key) {
+                return Err(EvalError::Other(format!(
+                    "episode {} is in both {} and {}: shards must not overlap",
+                    r.key,
+                    first.display(),
+                    dir.display()
+                )));
+            }
+            all.insert(r.key.clone(), (r, dir.clone()));
+        }
+    }
+    let results: Vec<EpisodeResult> = all.into_values().map(|(r, _)| r).collect();
+    std::fs::create_dir_all(out).map_err(|source| EvalError::Io { path: out.into(), source })?;
+    write_results(&out.join("results.jsonl"), &results)?;
+    let s = summarize(&results);
+    write_reports(out, &s)?;
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_matches_hand_values() {
+        // Hand (z = 1.96): 8/10 → centre 0.7163, half 0.2064 → [0.490, 0.943].
+        let m = MeanCi::wilson(8, 10);
+        assert!((m.lo - 0.4902).abs() < 1e-3 && (m.hi - 0.9433).abs() < 1e-3, "{m:?}");
+        let all = MeanCi::wilson(10, 10);
+        assert_eq!(all.hi, 1.0);
+        assert!(all.lo > 0.69 && all.lo < 0.73);
+    }
+
+    #[test]
+    fn normal_interval_by_hand() {
+        // values 1..=4: mean 2.5, s² = 5/3, half = 1.96·√(5/12) = 1.2652.
+        let m = MeanCi::normal(&[1.0, 2.0, 3.0, 4.0]);
+        assert!((m.mean - 2.5).abs() < 1e-12 && (m.hi - 3.7652).abs() < 1e-4);
+    }
+}

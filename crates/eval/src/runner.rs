@@ -1,0 +1,498 @@
+//! The evaluation runner: a dataset's episodes through a policy, in parallel, resumably.
+//!
+//! * Episodes are sorted by scene and run on `workers` threads, each with its own simulator (and
+//!   renderer when the policy needs images); scenes and navmeshes are loaded once and shared.
+//! * Each finished episode is appended to `results.jsonl` as one line written with a single
+//!   `write` on a file opened for appending; a `kill -9` loses at most the episodes in flight. On
+//!   `--resume` a torn last line (no newline or not JSON) is cut off, and finished episodes are
+//!   skipped. When the run completes, `results.jsonl` is rewritten sorted by episode key, so the same
+//!   seed gives the same file whatever the number of workers (wall times aside).
+//! * `--shard i/n` keeps the episodes whose index in the dataset is `≡ i (mod n)`.
+//! * An episode that cannot run (unknown scene, goals missing, malformed rotation, start off the
+//!   navmesh) is recorded with `"error"` and its reason.
+
+use crate::policy::{OraclePolicy, Policy, PolicyKind};
+use crate::report::{self, Summary};
+use crate::EvalError;
+use modnav_core::Rng;
+use modnav_dataset::{resolve_scene_path, ObjectNavDataset};
+use modnav_nav::{NavSettings, Navigator};
+use modnav_render::Renderer;
+use modnav_scene::Scene;
+use modnav_sim::{AgentConfig, EpisodeSpec, MetricConfig, ObjectNavTask, SensorBackend, Simulator};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Instant;
+
+/// Which sensors the simulator renders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SensorChoice {
+    /// Images when the policy needs them, none otherwise.
+    Auto,
+    /// Never render.
+    None,
+    /// Always render with wgpu (to time the simulator with its sensors).
+    Gpu,
+}
+
+impl std::str::FromStr for SensorChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Self::Auto),
+            "none" => Ok(Self::None),
+            "gpu" => Ok(Self::Gpu),
+            o => Err(format!("unknown sensors `{o}` (expected auto, none or gpu)")),
+        }
+    }
+}
+
+/// Everything a run needs; saved as `run.json` beside the results.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunOptions {
+    /// The dataset's split file (or its folder).
+    pub dataset: PathBuf,
+    /// Where scene ids are resolved.
+    pub scenes: PathBuf,
+    /// Output folder.
+    pub out: PathBuf,
+    /// The policy.
+    pub policy: PolicyKind,
+    /// Agent and sensors.
+    pub agent: AgentConfig,
+    /// Measures.
+    pub metrics: MetricConfig,
+    /// Worker threads (each with its own simulator).
+    pub workers: usize,
+    /// `(i, n)`: run the episodes whose index ≡ i (mod n).
+    pub shard: (usize, usize),
+    /// Skip episodes already in `results.jsonl`.
+    pub resume: bool,
+    /// Seed of every policy's random choices (per episode: a stream named by its key).
+    pub seed: u64,
+    /// Step limit per episode.
+    pub max_steps: u32,
+    /// Rendering.
+    pub sensors: SensorChoice,
+    /// Navmesh cache folder.
+    pub cache: PathBuf,
+    /// Run at most this many episodes (after sharding), for quick looks.
+    pub limit: Option<usize>,
+}
+
+impl RunOptions {
+    /// Options with habitat-lab ObjectNav defaults for `dataset`, `scenes` and `out`.
+    pub fn new(dataset: PathBuf, scenes: PathBuf, out: PathBuf) -> Self {
+        Self {
+            dataset,
+            scenes,
+            out,
+            policy: PolicyKind::Oracle,
+            agent: AgentConfig::default(),
+            metrics: MetricConfig::default(),
+            workers: 1,
+            shard: (0, 1),
+            resume: false,
+            seed: 0,
+            max_steps: 500,
+            sensors: SensorChoice::Auto,
+            cache: modnav_nav::io::default_cache_dir(),
+            limit: None,
+        }
+    }
+
+    /// The navmesh settings of the agent (habitat-lab rebuilds the navmesh for the agent's size).
+    pub fn nav_settings(&self) -> NavSettings {
+        NavSettings { agent_radius: self.agent.radius, agent_height: self.agent.height, ..NavSettings::objectnav() }
+    }
+}
+
+/// Seconds spent per part of the loop, summed over an episode's steps.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Timing {
+    /// Simulator steps including rendering.
+    pub sim_s: f64,
+    /// Policy decisions (mapping, encoding, planning).
+    pub policy_s: f64,
+}
+
+/// One line of `results.jsonl`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeResult {
+    /// `<scene basename>:<episode id>`, unique in the dataset.
+    pub key: String,
+    /// habitat-lab's re-indexed episode id.
+    pub episode_id: String,
+    /// Scene id.
+    pub scene_id: String,
+    /// Target category.
+    pub category: String,
+    /// Policy name.
+    pub policy: String,
+    /// Success (absent on error).
+    pub success: Option<bool>,
+    /// SPL.
+    pub spl: Option<f64>,
+    /// SoftSPL.
+    pub soft_spl: Option<f64>,
+    /// Final DistanceToGoal (null when infinite).
+    pub distance_to_goal: Option<f64>,
+    /// DistanceToGoal at reset.
+    pub d0: Option<f64>,
+    /// Steps taken.
+    pub steps: u32,
+    /// Σ 3-D displacement, metres.
+    pub path_length: f64,
+    /// Steps that collided.
+    pub collisions: u32,
+    /// Wall time, seconds (the only field that differs between identical runs).
+    pub wall_time_s: f64,
+    /// Time breakdown.
+    pub timing: Timing,
+    /// Why the episode could not run.
+    pub error: Option<String>,
+}
+
+impl EpisodeResult {
+    fn error(spec_key: String, id: String, scene: String, category: String, policy: &str, why: String) -> Self {
+        Self {
+            key: spec_key,
+            episode_id: id,
+            scene_id: scene,
+            category,
+            policy: policy.into(),
+            success: None,
+            spl: None,
+            soft_spl: None,
+            distance_to_goal: None,
+            d0: None,
+            steps: 0,
+            path_length: 0.0,
+            collisions: 0,
+            wall_time_s: 0.0,
+            timing: Timing::default(),
+            error: Some(why),
+        }
+    }
+}
+
+/// What the progress callback sees after each episode.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Progress {
+    /// Episodes finished in this run (resumed ones included).
+    pub done: usize,
+    /// Episodes in this run (after sharding; resumed ones included).
+    pub total: usize,
+    /// Successes so far.
+    pub successes: usize,
+    /// Σ SPL so far.
+    pub spl_sum: f64,
+    /// Episodes recorded as errors so far.
+    pub errors: usize,
+}
+
+impl Progress {
+    fn add(&mut self, r: &EpisodeResult) {
+        self.done += 1;
+        self.successes += (r.success == Some(true)) as usize;
+        self.spl_sum += r.spl.unwrap_or(0.0);
+        self.errors += r.error.is_some() as usize;
+    }
+}
+
+/// Reads `results.jsonl`, cutting off a torn last line; returns the results.
+pub fn read_results(path: &Path, repair: bool) -> Result<Vec<EpisodeResult>, EvalError> {
+    let io = |source| EvalError::Io { path: path.into(), source };
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(io(e)),
+    };
+    let mut out = Vec::new();
+    let mut good = 0usize;
+    for (lineno, line) in bytes.split_inclusive(|b| *b == b'\n').enumerate() {
+        let complete = line.ends_with(b"\n");
+        match serde_json::from_slice::<EpisodeResult>(line) {
+            Ok(r) if complete => {
+                out.push(r);
+                good += line.len();
+            }
+            _ if !complete => break, // torn by a kill: dropped below
+            Err(e) => {
+                return Err(modnav_core::InputError::new(path, format!("line {}", lineno + 1), "an episode result")
+                    .found(e)
+                    .into())
+            }
+            Ok(_) => unreachable!(),
+        }
+    }
+    if repair && good < bytes.len() {
+        tracing::warn!("{}: dropping a torn last line ({} bytes)", path.display(), bytes.len() - good);
+        let f = std::fs::OpenOptions::new().write(true).open(path).map_err(io)?;
+        f.set_len(good as u64).map_err(io)?;
+    }
+    Ok(out)
+}
+
+type Loaded = Result<(Arc<Scene>, Arc<Navigator>), String>;
+
+struct Worker {
+    policy: Box<dyn Policy>,
+    renderer: Option<Box<Renderer>>,
+    sim: Option<(String, Simulator)>,
+}
+
+struct Shared<'a> {
+    opts: &'a RunOptions,
+    scenes: BTreeMap<String, OnceLock<Loaded>>,
+    render: bool,
+}
+
+impl Shared<'_> {
+    fn scene(&self, scene_id: &str) -> &Loaded {
+        self.scenes[scene_id].get_or_init(|| {
+            let path = resolve_scene_path(&self.opts.scenes, scene_id);
+            let scene = modnav_scene::load_scene(&path, None).map_err(|e| format!("scene `{scene_id}`: {e}"))?;
+            let (nm, _) = modnav_nav::io::load_or_build(&scene, &self.opts.nav_settings(), &self.opts.cache)
+                .map_err(|e| format!("scene `{scene_id}`: {e}"))?;
+            Ok((Arc::new(scene), Arc::new(Navigator::new(nm))))
+        })
+    }
+}
+
+fn make_policy(opts: &RunOptions) -> Box<dyn Policy> {
+    match opts.policy {
+        PolicyKind::Oracle => Box::new(OraclePolicy::new(
+            opts.metrics.success_distance,
+            opts.agent.forward_step,
+            opts.agent.turn_angle_deg,
+            opts.metrics.distance_to,
+        )),
+    }
+}
+
+/// The worker's simulator for `scene_id`, switching scenes (and keeping the renderer) when needed.
+fn simulator<'a>(
+    slot: &'a mut Option<(String, Simulator)>,
+    renderer: &mut Option<Box<Renderer>>,
+    shared: &Shared<'_>,
+    scene_id: &str,
+) -> Result<&'a mut Simulator, String> {
+    {
+        if slot.as_ref().is_none_or(|(s, _)| s != scene_id) {
+            if let Some((_, old)) = slot.take() {
+                if let SensorBackend::Gpu(r, _) = old.sensors {
+                    *renderer = Some(r);
+                }
+            }
+            let (scene, nav) = shared.scene(scene_id).clone()?;
+            let sensors = if shared.render {
+                let r = match renderer.take() {
+                    Some(r) => r,
+                    None => Box::new(
+                        Renderer::new(modnav_render::Backend::from_env()).map_err(|e| format!("renderer: {e}"))?,
+                    ),
+                };
+                let g = r.upload(&scene);
+                SensorBackend::Gpu(r, Box::new(g))
+            } else {
+                SensorBackend::None
+            };
+            let sim = Simulator::new(scene, nav, shared.opts.agent.clone(), sensors).map_err(|e| e.to_string())?;
+            *slot = Some((scene_id.to_string(), sim));
+        }
+        Ok(&mut slot.as_mut().expect("simulator").1)
+    }
+}
+
+impl Worker {
+    fn run(&mut self, shared: &Shared<'_>, spec: &EpisodeSpec) -> EpisodeResult {
+        let opts = shared.opts;
+        let fail = |why: String| {
+            EpisodeResult::error(
+                spec.key.clone(),
+                spec.episode_id.clone(),
+                spec.scene_id.clone(),
+                spec.category.clone(),
+                self_name(opts),
+                why,
+            )
+        };
+        let t0 = Instant::now();
+        let sim = match simulator(&mut self.sim, &mut self.renderer, shared, &spec.scene_id) {
+            Ok(s) => s,
+            Err(why) => return fail(why),
+        };
+        if !sim.nav.mesh.is_navigable(spec.start_position) {
+            return fail(format!("start_position {:?} is not navigable", spec.start_position.to_array()));
+        }
+        let (mut task, mut obs) = match ObjectNavTask::reset(sim, spec.clone(), opts.metrics, opts.max_steps) {
+            Ok(x) => x,
+            Err(e) => return fail(e.to_string()),
+        };
+        self.policy.reset(spec, sim, Rng::stream(opts.seed, &spec.key));
+        let mut timing = Timing::default();
+        while !task.is_done() {
+            let tp = Instant::now();
+            let action = self.policy.act(&obs, sim);
+            timing.policy_s += tp.elapsed().as_secs_f64();
+            let ts = Instant::now();
+            match task.step(sim, action) {
+                Ok(o) => obs = o.observation,
+                Err(e) => return fail(format!("step {}: {e}", task.measures.steps)),
+            }
+            timing.sim_s += ts.elapsed().as_secs_f64();
+        }
+        let m = &task.measures;
+        let finite = |v: f32| v.is_finite().then_some(v as f64);
+        EpisodeResult {
+            key: spec.key.clone(),
+            episode_id: spec.episode_id.clone(),
+            scene_id: spec.scene_id.clone(),
+            category: spec.category.clone(),
+            policy: self.policy.name().to_string(),
+            success: Some(m.success),
+            spl: Some(m.spl as f64),
+            soft_spl: Some(m.soft_spl as f64),
+            distance_to_goal: finite(m.distance_to_goal),
+            d0: finite(m.d0),
+            steps: m.steps,
+            path_length: m.path_length as f64,
+            collisions: m.collisions,
+            wall_time_s: t0.elapsed().as_secs_f64(),
+            timing,
+            error: None,
+        }
+    }
+}
+
+fn self_name(opts: &RunOptions) -> &'static str {
+    match opts.policy {
+        PolicyKind::Oracle => "oracle",
+    }
+}
+
+/// Runs the evaluation; `progress` is called after every episode. Returns the summary written to
+/// `summary.json`.
+pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<Summary, EvalError> {
+    let (si, sn) = opts.shard;
+    if sn == 0 || si >= sn {
+        return Err(modnav_core::InputError::new("", "--shard", "i/n with 0 ≤ i < n").found(format!("{si}/{sn}")).into());
+    }
+    opts.agent.validate()?;
+    let ds = ObjectNavDataset::load(&opts.dataset)?;
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| EvalError::Io { path: p, source }
+    };
+    std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
+    let results_path = opts.out.join("results.jsonl");
+    let previous = if opts.resume {
+        read_results(&results_path, true)?
+    } else {
+        if std::fs::metadata(&results_path).is_ok_and(|m| m.len() > 0) {
+            return Err(EvalError::Other(format!(
+                "{} already holds results: pass --resume to continue it, or choose another --out",
+                results_path.display()
+            )));
+        }
+        Vec::new()
+    };
+    let run_json = serde_json::to_vec_pretty(opts).expect("options serialise");
+    modnav_dataset::objectnav::write_atomic(&opts.out.join("run.json"), &run_json)?;
+
+    // Episodes of this shard, as specs or as errors.
+    let refs = ds.episodes();
+    let mut specs: Vec<Result<EpisodeSpec, EpisodeResult>> = Vec::new();
+    for (i, e) in refs.iter().enumerate() {
+        if i % sn != si {
+            continue;
+        }
+        specs.push(EpisodeSpec::from_objectnav(e).map_err(|err| {
+            EpisodeResult::error(
+                e.key(),
+                e.id(),
+                e.episode.scene_id.clone(),
+                e.episode.object_category.clone(),
+                self_name(opts),
+                format!("{}: {err}", ds.file_path(e.file).display()),
+            )
+        }));
+    }
+    if let Some(n) = opts.limit {
+        specs.truncate(n);
+    }
+    let done: BTreeSet<String> = previous.iter().map(|r| r.key.clone()).collect();
+    let total = specs.len();
+    let mut state = Progress { total, ..Default::default() };
+    let keep: BTreeSet<String> =
+        specs.iter().map(|s| match s { Ok(s) => s.key.clone(), Err(r) => r.key.clone() }).collect();
+    for r in previous.iter().filter(|r| keep.contains(&r.key)) {
+        state.add(r);
+    }
+    let mut todo: Vec<Result<EpisodeSpec, EpisodeResult>> = specs
+        .into_iter()
+        .filter(|s| !done.contains(match s { Ok(s) => &s.key, Err(r) => &r.key }))
+        .collect();
+    todo.sort_by(|a, b| {
+        let k = |s: &Result<EpisodeSpec, EpisodeResult>| match s {
+            Ok(s) => (s.scene_id.clone(), s.key.clone()),
+            Err(r) => (r.scene_id.clone(), r.key.clone()),
+        };
+        k(a).cmp(&k(b))
+    });
+
+    let render = match opts.sensors {
+        SensorChoice::None => false,
+        SensorChoice::Gpu => true,
+        SensorChoice::Auto => make_policy(opts).needs_images(),
+    };
+    let scenes = todo.iter().filter_map(|s| s.as_ref().ok()).map(|s| (s.scene_id.clone(), OnceLock::new())).collect();
+    let shared = Shared { opts, scenes, render };
+    let file = std::fs::OpenOptions::new().create(true).append(true).open(&results_path).map_err(io(&results_path))?;
+    let sink = Mutex::new((file, state));
+    progress(&state);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.workers.max(1))
+        .build()
+        .map_err(|e| EvalError::Other(format!("worker pool: {e}")))?;
+    let write_err: Mutex<Option<EvalError>> = Mutex::new(None);
+    pool.install(|| {
+        todo.par_iter().with_max_len(1).for_each_init(
+            || Worker { policy: make_policy(opts), renderer: None, sim: None },
+            |w, item| {
+                let r = match item {
+                    Ok(spec) => w.run(&shared, spec),
+                    Err(r) => r.clone(),
+                };
+                let mut line = serde_json::to_vec(&r).expect("results serialise");
+                line.push(b'\n');
+                let mut g = sink.lock().unwrap_or_else(|p| p.into_inner());
+                if let Err(e) = g.0.write_all(&line) {
+                    *write_err.lock().unwrap_or_else(|p| p.into_inner()) = Some(io(&results_path)(e));
+                }
+                g.1.add(&r);
+                progress(&g.1);
+            },
+        )
+    });
+    if let Some(e) = write_err.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    drop(sink);
+    // Sorted, complete results replace the append log atomically.
+    let mut all = read_results(&results_path, true)?;
+    all.sort_by(|a, b| a.key.cmp(&b.key));
+    all.dedup_by(|a, b| a.key == b.key);
+    report::write_results(&results_path, &all)?;
+    let summary = summarize(&all);
+    report::write_reports(&opts.out, &summary)?;
+    Ok(summary)
+}
+
+use crate::report::summarize;

@@ -5,6 +5,8 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
 mod bench;
+mod dataset_cmd;
+mod eval_cmd;
 mod nav_cmd;
 mod render_cmd;
 mod scene_cmd;
@@ -54,6 +56,18 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// ObjectNav episode datasets: inspect and validate.
+    Episodes {
+        #[command(subcommand)]
+        command: dataset_cmd::EpisodesCommand,
+    },
+    /// Build datasets: view points and long-tail episodes.
+    Dataset {
+        #[command(subcommand)]
+        command: dataset_cmd::DatasetCommand,
+    },
+    /// Evaluate a policy on an ObjectNav dataset (parallel, resumable, shardable); `eval merge`.
+    Eval(eval_cmd::EvalArgs),
     /// Asset preprocessing.
     Assets {
         #[command(subcommand)]
@@ -112,6 +126,9 @@ fn run(cli: Cli) -> Result<()> {
         Command::Scene { command } => scene_cmd::run(command),
         Command::Bench { command } => bench::run(command),
         Command::Nav { command } => nav_cmd::run(command),
+        Command::Episodes { command } => dataset_cmd::episodes(command),
+        Command::Dataset { command } => dataset_cmd::dataset(command),
+        Command::Eval(args) => eval_cmd::run_cmd(args),
         Command::Render { scene, position, rotation, width, height, hfov, out } => {
             render_cmd::render(&scene, position, rotation, (width, height, hfov), &out)
         }

@@ -15,7 +15,7 @@
 //!   so `resume` skips finished objects. The split file is written last and the work folder removed,
 //!   so a complete split file means a complete dataset.
 
-use crate::objectnav::{nums3, nums4, num, DatasetFile, Episode, EpisodeInfo, ObjectGoal, ObjectNavDataset, ViewPoint};
+use crate::objectnav::{num, nums3, nums4, DatasetFile, Episode, EpisodeInfo, ObjectGoal, ObjectNavDataset, ViewPoint};
 use crate::viewpoints::{view_points, Candidate, DepthProbe, ViewPointConfig};
 use crate::{DatasetError, Result};
 use glam::{Quat, Vec3};
@@ -187,7 +187,7 @@ fn scene_stem(scene_id: &str) -> String {
 
 /// Renderers kept across objects and scenes (at most one per worker).
 struct ProbePool {
-    free: Mutex<Vec<Box<Renderer>>>,
+    free: Mutex<Vec<Renderer>>,
 }
 
 /// Computes (or, with `resume`, reads) the view points of every object in `targets`.
@@ -204,7 +204,7 @@ fn scene_view_points(
         Los::Raycast => RaycastSensor::new(scene),
         Los::Gpu => None,
     };
-    let uploads: Mutex<Vec<(Box<Renderer>, GpuScene)>> = Mutex::new(Vec::new());
+    let uploads: Mutex<Vec<(Renderer, GpuScene)>> = Mutex::new(Vec::new());
     let done = std::sync::atomic::AtomicUsize::new(0);
     let results: Vec<Result<(u32, Vec<Candidate>)>> = targets
         .par_iter()
@@ -231,10 +231,12 @@ fn scene_view_points(
                         None => {
                             let r = match pool.free.lock().unwrap_or_else(|p| p.into_inner()).pop() {
                                 Some(r) => r,
-                                None => Box::new(
-                                    Renderer::new(modnav_render::Backend::from_env())
-                                        .map_err(|e| DatasetError::Io { path: opts.scenes.clone(), source: std::io::Error::other(e.to_string()) })?,
-                                ),
+                                None => {
+                                    Renderer::new(modnav_render::Backend::from_env()).map_err(|e| DatasetError::Io {
+                                        path: opts.scenes.clone(),
+                                        source: std::io::Error::other(e.to_string()),
+                                    })?
+                                }
                             };
                             let g = r.upload(scene);
                             (r, g)
@@ -280,7 +282,8 @@ fn scene_episodes(
         let mut goals = Vec::new();
         let (mut pts, mut owners) = (Vec::new(), Vec::new());
         for o in objs {
-            let accepted: Vec<&Candidate> = vps.get(&o.id).map(|c| c.iter().filter(|c| c.accepted).collect()).unwrap_or_default();
+            let accepted: Vec<&Candidate> =
+                vps.get(&o.id).map(|c| c.iter().filter(|c| c.accepted).collect()).unwrap_or_default();
             if accepted.is_empty() {
                 continue;
             }
@@ -311,7 +314,8 @@ fn scene_episodes(
     for &oi in targets {
         let o = &scene.objects[oi];
         report.objects += 1;
-        let own: Vec<&Candidate> = vps.get(&o.id).map(|c| c.iter().filter(|c| c.accepted).collect()).unwrap_or_default();
+        let own: Vec<&Candidate> =
+            vps.get(&o.id).map(|c| c.iter().filter(|c| c.accepted).collect()).unwrap_or_default();
         report.candidates += vps.get(&o.id).map_or(0, |c| c.len());
         report.view_points += own.len();
         if own.is_empty() {
@@ -379,7 +383,10 @@ pub fn build(opts: &BuildOptions, progress: &(dyn Fn(&BuildProgress) + Sync)) ->
     if split_path.exists() && !opts.resume {
         return Err(DatasetError::Io {
             path: split_path,
-            source: std::io::Error::new(std::io::ErrorKind::AlreadyExists, "a dataset is already there (pass --resume to rebuild it in place, or choose another --out)"),
+            source: std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "a dataset is already there (pass --resume to rebuild it in place, or choose another --out)",
+            ),
         });
     }
     let files = scene_files(&opts.scenes)?;
@@ -414,7 +421,8 @@ pub fn build(opts: &BuildOptions, progress: &(dyn Fn(&BuildProgress) + Sync)) ->
         categories.extend(content.episodes.iter().map(|e| e.object_category.clone()));
         contents.push((format!("{stem}.json.gz"), content));
     }
-    let ids: IndexMap<String, Value> = categories.iter().enumerate().map(|(i, c)| (c.clone(), Value::from(i))).collect();
+    let ids: IndexMap<String, Value> =
+        categories.iter().enumerate().map(|(i, c)| (c.clone(), Value::from(i))).collect();
     for (_, c) in contents.iter_mut() {
         c.category_to_task_category_id = Some(ids.clone());
         c.category_to_scene_annotation_category_id = Some(ids.clone());

@@ -118,12 +118,7 @@ impl ObjectNavDataset {
 
 /// Checks one scene's episodes against its navmesh: each start is navigable, each goal has view
 /// points and each view point is navigable. `episodes` are indices into `dataset.episodes()`.
-pub fn validate_scene(
-    dataset: &ObjectNavDataset,
-    episodes: &[usize],
-    nav: &NavMesh,
-    report: &mut ValidationReport,
-) {
+pub fn validate_scene(dataset: &ObjectNavDataset, episodes: &[usize], nav: &NavMesh, report: &mut ValidationReport) {
     let all = dataset.episodes();
     let mut seen_keys = BTreeSet::new();
     for &i in episodes {
@@ -136,7 +131,12 @@ pub fn validate_scene(
                 Some(s) => format!("start {p:?} is not navigable (nearest navigable point {s:?})"),
                 None => format!("start {p:?} is not navigable (no navigable point within 2 m)"),
             };
-            report.problems.push(Problem { file: path.clone(), episode: e.id(), field: "start_position".into(), reason: why });
+            report.problems.push(Problem {
+                file: path.clone(),
+                episode: e.id(),
+                field: "start_position".into(),
+                reason: why,
+            });
         }
         let key = goals_key(&e.episode.scene_id, &e.episode.object_category);
         if !seen_keys.insert((e.file, key.clone())) {

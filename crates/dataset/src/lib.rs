@@ -8,8 +8,8 @@
 
 pub mod builder;
 pub mod check;
-pub mod viewpoints;
 pub mod objectnav;
+pub mod viewpoints;
 
 pub use check::{Problem, ValidationReport};
 pub use objectnav::{

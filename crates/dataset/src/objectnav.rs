@@ -199,7 +199,12 @@ impl Episode {
 
     /// The start rotation, checked to be a finite unit quaternion (field named in the error).
     pub fn start_rotation(&self) -> Result<Quat, InputError> {
-        let c = [f(&self.start_rotation[0]), f(&self.start_rotation[1]), f(&self.start_rotation[2]), f(&self.start_rotation[3])];
+        let c = [
+            f(&self.start_rotation[0]),
+            f(&self.start_rotation[1]),
+            f(&self.start_rotation[2]),
+            f(&self.start_rotation[3]),
+        ];
         modnav_core::quat_from_episode(c).map_err(|e| e.under("start_rotation"))
     }
 }
@@ -231,9 +236,13 @@ impl DatasetFile {
         serde_path_to_error::deserialize(de).map_err(|e| {
             let field = e.path().to_string();
             let inner = e.into_inner();
-            InputError::new(file, if field == "." { String::new() } else { field }, "an ObjectNav-v1 dataset (habitat-lab json)")
-                .found(inner)
-                .into()
+            InputError::new(
+                file,
+                if field == "." { String::new() } else { field },
+                "an ObjectNav-v1 dataset (habitat-lab json)",
+            )
+            .found(inner)
+            .into()
         })
     }
 

@@ -8,7 +8,8 @@
 //!    every `boundary_spacing`.
 //! 2. **Candidates**: from each boundary point, radial points outwards every `radial_spacing` up to
 //!    `radial_max`, skipping non-navigable points and points within half a spacing of an earlier
-//!    candidate.
+//!    candidate. The default spacing (0.15 m) gives view points about as dense as HM3D's (≈ 230 per
+//!    chair); with 0.25 m the greedy oracle sometimes cannot get within ObjectNav's 0.1 m of any.
 //! 3. **Line of sight**: the camera (`sensor_height` above the candidate, level, turned to face
 //!    the object's centre) projects the object's 14 extent points (8 box corners, 6 face centres)
 //!    with the pinhole model; the depth sensor is read at each projected pixel; an extent point is
@@ -57,8 +58,8 @@ impl Default for ViewPointConfig {
         Self {
             rays: 72,
             search_radius: 2.0,
-            boundary_spacing: 0.25,
-            radial_spacing: 0.25,
+            boundary_spacing: 0.15,
+            radial_spacing: 0.15,
             radial_max: 1.0,
             tolerance: 0.02,
             sensor_height: 0.88,
@@ -189,7 +190,8 @@ pub fn boundary_points(nav: &NavMesh, aabb: &Aabb, cfg: &ViewPointConfig) -> (Ve
     if floor_at(nav, c.x, c.z, y + 0.05).is_some() {
         // Navigable object (a rug): its footprint outline.
         let (lo, hi) = (aabb.min, aabb.max);
-        let corners = [Vec3::new(lo.x, y, lo.z), Vec3::new(hi.x, y, lo.z), Vec3::new(hi.x, y, hi.z), Vec3::new(lo.x, y, hi.z)];
+        let corners =
+            [Vec3::new(lo.x, y, lo.z), Vec3::new(hi.x, y, lo.z), Vec3::new(hi.x, y, hi.z), Vec3::new(lo.x, y, hi.z)];
         let pts = resample_closed(&corners, cfg.boundary_spacing)
             .into_iter()
             .filter_map(|p| floor_at(nav, p.x, p.z, y + 0.05))
@@ -293,7 +295,10 @@ pub fn view_points(
     cfg: &ViewPointConfig,
 ) -> Vec<Candidate> {
     let (boundary, _) = boundary_points(nav, &object.aabb, cfg);
-    candidates(nav, &object.aabb, &boundary, cfg).into_iter().map(|p| line_of_sight(probe, p, &object.aabb, cfg)).collect()
+    candidates(nav, &object.aabb, &boundary, cfg)
+        .into_iter()
+        .map(|p| line_of_sight(probe, p, &object.aabb, cfg))
+        .collect()
 }
 
 #[cfg(test)]

@@ -55,7 +55,9 @@ fn goals_resolve_and_ids_reindex_as_habitat_lab() {
         // start_rotation is [x, y, z, w] and yaw-only.
         let q = e.episode.start_rotation().unwrap();
         let r = &content["episodes"][i]["start_rotation"];
-        assert!((q.w - r[3].as_f64().unwrap() as f32).abs() < 1e-4 || (q.w + r[3].as_f64().unwrap() as f32).abs() < 1e-4);
+        assert!(
+            (q.w - r[3].as_f64().unwrap() as f32).abs() < 1e-4 || (q.w + r[3].as_f64().unwrap() as f32).abs() < 1e-4
+        );
         assert!(q.x.abs() < 1e-6 && q.z.abs() < 1e-6);
     }
 }

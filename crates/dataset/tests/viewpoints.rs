@@ -89,7 +89,17 @@ fn a_mug_on_a_table_gets_view_points_all_around_the_table() {
         let out = Vec3::new((d.x.abs() - 0.6).max(0.0), 0.0, (d.z.abs() - 0.4).max(0.0)).length();
         assert!(out >= 0.18 - 0.05 * 0.5 * std::f32::consts::SQRT_2 - 1e-3, "a view point under the table: {v:?}");
         assert!(v.position.y.abs() < 0.05, "on the floor, not the table top");
-        let q = if d.x.abs() > d.z.abs() { if d.x > 0.0 { 0 } else { 1 } } else if d.z > 0.0 { 2 } else { 3 };
+        let q = if d.x.abs() > d.z.abs() {
+            if d.x > 0.0 {
+                0
+            } else {
+                1
+            }
+        } else if d.z > 0.0 {
+            2
+        } else {
+            3
+        };
         quad[q] += 1;
     }
     assert!(quad.iter().all(|&k| k > 0), "view points per side {quad:?}");
@@ -117,13 +127,13 @@ fn accepted_view_points_show_the_object_to_the_semantic_sensor() {
         with_vp += !acc.is_empty() as usize;
         for v in acc {
             let cam = modnav_core::Pose::new(v.position + Vec3::Y * c.sensor_height, v.rotation);
-            let f = renderer.render_sensors(&g, &cam, &k, Sensors { rgb: false, depth: false, semantic: true }).unwrap();
+            let f =
+                renderer.render_sensors(&g, &cam, &k, Sensors { rgb: false, depth: false, semantic: true }).unwrap();
             // Central window: the middle half of the columns, every row.
             let (w, h) = (k.width, k.height);
             let hit = (0..h).any(|y| (w / 4..3 * w / 4).any(|x| f.semantic.get(x, y) == Some(&o.id)));
             checked += 1;
             shown += hit as usize;
-
         }
     }
     assert!(with_vp * 10 >= s.objects.len() * 8, "{with_vp} of {} objects have view points", s.objects.len());

@@ -32,7 +32,8 @@ impl MeanCi {
             return Self { mean: f64::NAN, lo: f64::NAN, hi: f64::NAN };
         }
         let mean = values.iter().sum::<f64>() / n;
-        let var = if values.len() > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+        let var =
+            if values.len() > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
         let h = 1.96 * (var / n).sqrt();
         Self { mean, lo: mean - h, hi: mean + h }
     }

@@ -382,7 +382,9 @@ fn self_name(opts: &RunOptions) -> &'static str {
 pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<Summary, EvalError> {
     let (si, sn) = opts.shard;
     if sn == 0 || si >= sn {
-        return Err(modnav_core::InputError::new("", "--shard", "i/n with 0 ≤ i < n").found(format!("{si}/{sn}")).into());
+        return Err(modnav_core::InputError::new("", "--shard", "i/n with 0 ≤ i < n")
+            .found(format!("{si}/{sn}"))
+            .into());
     }
     opts.agent.validate()?;
     let ds = ObjectNavDataset::load(&opts.dataset)?;
@@ -430,14 +432,24 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     let done: BTreeSet<String> = previous.iter().map(|r| r.key.clone()).collect();
     let total = specs.len();
     let mut state = Progress { total, ..Default::default() };
-    let keep: BTreeSet<String> =
-        specs.iter().map(|s| match s { Ok(s) => s.key.clone(), Err(r) => r.key.clone() }).collect();
+    let keep: BTreeSet<String> = specs
+        .iter()
+        .map(|s| match s {
+            Ok(s) => s.key.clone(),
+            Err(r) => r.key.clone(),
+        })
+        .collect();
     for r in previous.iter().filter(|r| keep.contains(&r.key)) {
         state.add(r);
     }
     let mut todo: Vec<Result<EpisodeSpec, EpisodeResult>> = specs
         .into_iter()
-        .filter(|s| !done.contains(match s { Ok(s) => &s.key, Err(r) => &r.key }))
+        .filter(|s| {
+            !done.contains(match s {
+                Ok(s) => &s.key,
+                Err(r) => &r.key,
+            })
+        })
         .collect();
     todo.sort_by(|a, b| {
         let k = |s: &Result<EpisodeSpec, EpisodeResult>| match s {

@@ -2,7 +2,6 @@
 //! Recast's three filters, links between neighbouring cells within `agent_max_climb`, erosion by
 //! the agent radius (Euclidean, corners rounded), small pieces dropped, islands.
 
-use std::collections::BinaryHeap;
 use crate::heightfield::{Heightfield, Span};
 use crate::settings::NavSettings;
 use crate::NavError;
@@ -10,6 +9,7 @@ use glam::Vec3;
 use modnav_scene::{MotionType, Owner, Scene};
 use parry3d::shape::TriMesh;
 use serde::{Deserialize, Serialize};
+use std::collections::BinaryHeap;
 
 /// Direction offsets (dx, dz): 0..4 orthogonal (+x, +z, −x, −z), 4..8 diagonal.
 pub const DIRS: [(i32, i32); 8] = [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)];

@@ -64,7 +64,14 @@ pub struct GridSpace {
 
 impl GridSpace {
     /// A grid of `width × height` cells of `cell` metres (`free[row * width + col]`), planning to `goals`.
-    pub fn new(free: Vec<bool>, width: usize, height: usize, cell: f32, world_to_grid: Affine2, goals: &[Vec3]) -> Self {
+    pub fn new(
+        free: Vec<bool>,
+        width: usize,
+        height: usize,
+        cell: f32,
+        world_to_grid: Affine2,
+        goals: &[Vec3],
+    ) -> Self {
         assert_eq!(free.len(), width * height, "free must hold width × height cells");
         let mut g = Self { free, width, height, cell, world_to_grid, dist: Vec::new(), clear: Vec::new() };
         let seeds: Vec<usize> = goals.iter().filter_map(|p| g.index(*p)).collect();
@@ -257,11 +264,8 @@ impl GreedyFollower {
                 let end = space.try_step(position, to);
                 let collided = (end - position).length_squared() + 1e-5 < (to - position).length_squared();
                 let after = space.distance(end);
-                let mut reward = if before.is_finite() && after.is_finite() {
-                    (before - after) / self.forward
-                } else {
-                    -1.0
-                };
+                let mut reward =
+                    if before.is_finite() && after.is_finite() { (before - after) / self.forward } else { -1.0 };
                 reward -= 0.0125 * n as f32;
                 if collided {
                     reward -= self.collision_cost;

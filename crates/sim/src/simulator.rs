@@ -105,7 +105,8 @@ impl Simulator {
     ) -> Result<Self, SimError> {
         config.validate()?;
         let k = config.intrinsics()?;
-        let s = AgentState { position: Vec3::ZERO, rotation: Quat::IDENTITY, tilt: config.initial_tilt_deg.to_radians() };
+        let s =
+            AgentState { position: Vec3::ZERO, rotation: Quat::IDENTITY, tilt: config.initial_tilt_deg.to_radians() };
         Ok(Self { scene, nav, config, sensors, which: Sensors::ALL, k, state: s, start: s })
     }
 

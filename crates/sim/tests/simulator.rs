@@ -50,7 +50,9 @@ fn moves_turns_and_looks_as_habitat() {
     // Look up tilts the camera, not the body.
     let o = s.step(Action::LookUp).unwrap();
     assert!((o.camera.forward().y - 0.5).abs() < 1e-4);
-    assert!((o.state.rotation.dot(s.start().rotation * Quat::from_rotation_y(std::f32::consts::FRAC_PI_2))).abs() > 0.9999);
+    assert!(
+        (o.state.rotation.dot(s.start().rotation * Quat::from_rotation_y(std::f32::consts::FRAC_PI_2))).abs() > 0.9999
+    );
 }
 
 #[test]
@@ -90,7 +92,7 @@ fn oracle_follower_reaches_pointgoal_targets() {
                 continue;
             }
             total += 1;
-            let yaw = rng.range(-3.14, 3.14);
+            let yaw = rng.range(-std::f32::consts::PI, std::f32::consts::PI);
             s.reset(a, Quat::from_rotation_y(yaw)).unwrap();
             let mut f = GreedyFollower::new(0.2, 0.25, 30.0);
             f.escape_on_error = true;
@@ -117,7 +119,10 @@ fn oracle_follower_reaches_pointgoal_targets() {
             if s.nav.geodesic_distance(s.state().position, b) < 0.2 {
                 reached += 1;
             } else {
-                eprintln!("seed {seed}: {a:?} -> {b:?} (geodesic {g}): {why}, left {}", s.nav.geodesic_distance(s.state().position, b));
+                eprintln!(
+                    "seed {seed}: {a:?} -> {b:?} (geodesic {g}): {why}, left {}",
+                    s.nav.geodesic_distance(s.state().position, b)
+                );
             }
         }
         assert!(reached as f32 >= 0.99 * total as f32, "seed {seed}: {reached}/{total}");

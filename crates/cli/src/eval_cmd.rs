@@ -1,0 +1,133 @@
+//! `modnav eval …`: the evaluation runner and `merge`.
+
+use anyhow::{bail, Result};
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use modnav_eval::runner::{run, RunOptions, SensorChoice};
+use modnav_eval::PolicyKind;
+use std::path::PathBuf;
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct EvalArgs {
+    #[command(subcommand)]
+    command: Option<EvalCommand>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(Subcommand)]
+enum EvalCommand {
+    /// Combine the results of several runs (e.g. `--shard` outputs) into one folder.
+    Merge {
+        /// Run folders holding results.jsonl.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// ObjectNav dataset: the split file `<split>.json.gz` or its folder.
+    #[arg(long)]
+    dataset: Option<PathBuf>,
+    /// Where scene ids are resolved.
+    #[arg(long)]
+    scenes: Option<PathBuf>,
+    /// Policy.
+    #[arg(long, default_value = "oracle")]
+    agent: PolicyKind,
+    /// Output folder (results.jsonl, summary.{json,csv,md}, run.json).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads, each with its own simulator.
+    #[arg(long, default_value_t = 1)]
+    workers: usize,
+    /// i/n: run the episodes whose index ≡ i (mod n).
+    #[arg(long, default_value = "0/1")]
+    shard: String,
+    /// Skip episodes already in results.jsonl.
+    #[arg(long)]
+    resume: bool,
+    /// Seed of the policies' random choices.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Step limit per episode.
+    #[arg(long, default_value_t = 500)]
+    max_steps: u32,
+    /// Success distance in metres (habitat-lab ObjectNav 0.1; the thesis 1.0).
+    #[arg(long, default_value_t = 0.1)]
+    success_distance: f32,
+    /// Sensor resolution WxH.
+    #[arg(long, default_value = "640x480")]
+    resolution: String,
+    /// Rendering: auto (when the policy needs images), none, gpu.
+    #[arg(long, default_value = "auto")]
+    sensors: SensorChoice,
+    /// Run at most N episodes.
+    #[arg(long)]
+    limit: Option<usize>,
+    /// Navmesh cache folder.
+    #[arg(long)]
+    cache: Option<PathBuf>,
+}
+
+pub fn run_cmd(args: EvalArgs) -> Result<()> {
+    if let Some(EvalCommand::Merge { inputs, out }) = args.command {
+        let s = modnav_eval::report::merge(&inputs, &out)?;
+        print!("{}", modnav_eval::report::markdown(&s));
+        return Ok(());
+    }
+    let a = args.run;
+    let (Some(dataset), Some(scenes), Some(out)) = (a.dataset, a.scenes, a.out) else {
+        bail!("modnav eval needs --dataset, --scenes and --out (or the `merge` subcommand)");
+    };
+    let mut opts = RunOptions::new(dataset, scenes, out.clone());
+    opts.policy = a.agent;
+    opts.workers = a.workers;
+    opts.resume = a.resume;
+    opts.seed = a.seed;
+    opts.max_steps = a.max_steps;
+    opts.metrics.success_distance = a.success_distance;
+    opts.sensors = a.sensors;
+    opts.limit = a.limit;
+    if let Some(c) = a.cache {
+        opts.cache = c;
+    }
+    let (si, sn) = a
+        .shard
+        .split_once('/')
+        .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)))
+        .ok_or_else(|| anyhow::anyhow!("--shard expects i/n, e.g. 0/4, got {}", a.shard))?;
+    opts.shard = (si, sn);
+    let (w, h) = a
+        .resolution
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)))
+        .ok_or_else(|| anyhow::anyhow!("--resolution expects WxH, e.g. 256x256, got {}", a.resolution))?;
+    opts.agent.width = w;
+    opts.agent.image_height = h;
+    let pb = ProgressBar::new(0);
+    pb.set_style(
+        ProgressStyle::with_template("[{bar:30}] {pos}/{len} episodes {msg} [{elapsed} < {eta}]")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let summary = run(&opts, &|p| {
+        pb.set_length(p.total as u64);
+        pb.set_position(p.done as u64);
+        let ran = (p.done - p.errors).max(1) as f64;
+        pb.set_message(format!(
+            "SR {:.1}% SPL {:.3}{}",
+            100.0 * p.successes as f64 / ran,
+            p.spl_sum / ran,
+            if p.errors > 0 { format!(" ({} errors)", p.errors) } else { String::new() }
+        ));
+    })?;
+    pb.finish_and_clear();
+    print!("{}", modnav_eval::report::markdown(&summary));
+    println!("results: {}", out.join("results.jsonl").display());
+    Ok(())
+}

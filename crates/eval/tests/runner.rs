@@ -1,0 +1,180 @@
+//! End to end on generated scenes: an HSSD-rare-style dataset is built, validated and checked
+//! independently (distance bounds by fresh geodesic queries, determinism by seed), then the oracle
+//! runs on it: SR ≥ 99 %, same results for the same seed whatever the workers, shards merge to the
+//! full run, resume after a torn write, and bad episodes become error records.
+
+use modnav_dataset::builder::{build, BuildOptions, Los};
+use modnav_dataset::ObjectNavDataset;
+use modnav_eval::runner::{read_results, run, EpisodeResult, RunOptions};
+use modnav_nav::{NavMesh, NavSettings, Navigator};
+use std::path::{Path, PathBuf};
+
+struct Fixture {
+    _dir: tempfile::TempDir,
+    root: PathBuf,
+}
+
+fn fixture() -> Fixture {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path().to_path_buf();
+    for (seed, floors) in [(21u64, 1u32), (22, 2)] {
+        modnav_scene::synth::generate(
+            &modnav_scene::synth::GenOptions { seed, rooms: 4, floors, detail: 1 },
+            &root.join("scenes"),
+        )
+        .unwrap();
+    }
+    Fixture { _dir: dir, root }
+}
+
+fn build_opts(f: &Fixture, out: &str, seed: u64) -> BuildOptions {
+    let mut o = BuildOptions::new(f.root.join("scenes"), f.root.join(out));
+    o.rare = true;
+    o.seed = seed;
+    o.workers = 2;
+    o.los = Los::Raycast;
+    o.cache = f.root.join("cache");
+    o
+}
+
+fn run_opts(f: &Fixture, ds: &str, out: &str, workers: usize) -> RunOptions {
+    let mut o = RunOptions::new(f.root.join(ds).join("val.json.gz"), f.root.join("scenes"), f.root.join(out));
+    o.workers = workers;
+    o.cache = f.root.join("cache");
+    o
+}
+
+fn without_time(mut r: Vec<EpisodeResult>) -> Vec<EpisodeResult> {
+    for x in &mut r {
+        x.wall_time_s = 0.0;
+        x.timing = Default::default();
+    }
+    r
+}
+
+#[test]
+fn dataset_oracle_determinism_shards_and_resume() {
+    let f = fixture();
+    let report = build(&build_opts(&f, "ds", 5), &|_| {}).unwrap();
+    assert!(report.episodes >= 40, "{report:?}");
+    let ds = ObjectNavDataset::load(&f.root.join("ds/val.json.gz")).unwrap();
+
+    // Valid by `episodes validate`, and the distance bounds hold by independent queries.
+    let v =
+        modnav_dataset::check::validate(&ds, &f.root.join("scenes"), &NavSettings::objectnav(), &f.root.join("cache"));
+    assert!(v.is_valid(), "{:?}", v.problems);
+    let mut navs = std::collections::BTreeMap::new();
+    for e in ds.episodes() {
+        let nav = navs.entry(e.episode.scene_id.clone()).or_insert_with(|| {
+            let s = modnav_scene::load_scene(&f.root.join("scenes").join(&e.episode.scene_id), None).unwrap();
+            Navigator::new(NavMesh::build(&s, &NavSettings::objectnav()).unwrap())
+        });
+        let d = nav.geodesic_distance_to_any(e.episode.start_position(), &e.view_point_positions());
+        assert!((3.0 - 1e-3..=10.0 + 1e-3).contains(&d), "episode {}: geodesic {d}", e.key());
+        // The goal ids are the instances the semantic sensor reports, of the episode's category.
+        let scene = modnav_scene::load_scene(&f.root.join("scenes").join(&e.episode.scene_id), None).unwrap();
+        for g in e.goals {
+            let o = scene.objects.iter().find(|o| o.id as i64 == g.object_id_int().unwrap()).unwrap();
+            assert_eq!(o.name, e.episode.object_category);
+        }
+    }
+    // Deterministic by seed: a second build is byte-identical.
+    build(&build_opts(&f, "ds_again", 5), &|_| {}).unwrap();
+    for name in ["val.json.gz", "content/synth_21.json.gz", "content/synth_22.json.gz"] {
+        assert_eq!(
+            std::fs::read(f.root.join("ds").join(name)).unwrap(),
+            std::fs::read(f.root.join("ds_again").join(name)).unwrap(),
+            "{name}"
+        );
+    }
+
+    // The oracle: SR ≥ 99 % at habitat's 0.1 m.
+    let s = run(&run_opts(&f, "ds", "run1", 1), &|_| {}).unwrap();
+    assert_eq!(s.overall.errors, 0, "{:?}", s.errors);
+    assert!(s.overall.success.mean >= 0.99, "oracle SR {}", s.overall.success.mean);
+    assert!(s.overall.spl.mean > 0.85, "oracle SPL {}", s.overall.spl.mean);
+    for name in ["summary.json", "summary.csv", "summary.md", "run.json"] {
+        assert!(f.root.join("run1").join(name).is_file(), "{name}");
+    }
+    let one = without_time(read_results(&f.root.join("run1/results.jsonl"), false).unwrap());
+    assert_eq!(one.len(), report.episodes);
+
+    // Same seed, same results with two workers.
+    run(&run_opts(&f, "ds", "run2", 2), &|_| {}).unwrap();
+    let two = without_time(read_results(&f.root.join("run2/results.jsonl"), false).unwrap());
+    assert_eq!(one, two);
+
+    // Shards 0/2 and 1/2 merged equal the full run.
+    for i in 0..2 {
+        let mut o = run_opts(&f, "ds", &format!("shard{i}"), 1);
+        o.shard = (i, 2);
+        run(&o, &|_| {}).unwrap();
+    }
+    modnav_eval::report::merge(&[f.root.join("shard0"), f.root.join("shard1")], &f.root.join("merged")).unwrap();
+    let merged = without_time(read_results(&f.root.join("merged/results.jsonl"), false).unwrap());
+    assert_eq!(merged, one);
+    assert!(modnav_eval::report::merge(&[f.root.join("shard0"), f.root.join("shard0")], &f.root.join("m2")).is_err());
+
+    // Resume after a kill that tore the last line: the torn line is dropped, the rest kept.
+    let p = f.root.join("run3");
+    std::fs::create_dir_all(&p).unwrap();
+    let full = std::fs::read(f.root.join("run1/results.jsonl")).unwrap();
+    let cut = full.iter().enumerate().filter(|(_, b)| **b == b'\n').nth(9).unwrap().0 + 1;
+    std::fs::write(p.join("results.jsonl"), &full[..cut + 40]).unwrap();
+    assert!(run(&run_opts(&f, "ds", "run3", 2), &|_| {}).is_err(), "an existing results file needs --resume");
+    let mut o = run_opts(&f, "ds", "run3", 2);
+    o.resume = true;
+    let ran = std::sync::atomic::AtomicUsize::new(0);
+    run(&o, &|p| {
+        ran.store(p.done, std::sync::atomic::Ordering::SeqCst);
+    })
+    .unwrap();
+    let resumed = read_results(&p.join("results.jsonl"), false).unwrap();
+    // The 10 complete lines were kept (their wall times untouched), the rest re-run.
+    let orig = read_results(&f.root.join("run1/results.jsonl"), false).unwrap();
+    for r in &orig[..10] {
+        assert!(resumed.contains(r), "{} was re-run", r.key);
+    }
+    assert_eq!(without_time(resumed), one);
+}
+
+fn write_dataset(path: &Path, json: serde_json::Value) {
+    let f = modnav_dataset::DatasetFile::from_json(&serde_json::to_vec(&json).unwrap(), path).unwrap();
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(path, f.to_gz()).unwrap();
+}
+
+#[test]
+fn bad_episodes_are_recorded_as_errors() {
+    let f = fixture();
+    let vp = serde_json::json!([{"agent_state": {"position": [1.0, 0.0, 1.0], "rotation": [0, 0, 0, 1]}, "iou": 1.0}]);
+    let ep = |id: &str, scene: &str, cat: &str, pos: [f32; 3], rot: [f32; 4]| {
+        serde_json::json!({"episode_id": id, "scene_id": scene, "start_position": pos, "start_rotation": rot,
+            "goals": [], "object_category": cat})
+    };
+    let scene = "scenes/synth_21.scene_instance.json";
+    write_dataset(
+        &f.root.join("bad/val.json.gz"),
+        serde_json::json!({
+            "episodes": [
+                ep("0", "scenes/nope.scene_instance.json", "c", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]),
+                ep("1", scene, "missing", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]),
+                ep("2", scene, "c", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 5.0]),
+                ep("3", scene, "c", [100.0, 0.0, 100.0], [0.0, 0.0, 0.0, 1.0]),
+            ],
+            "goals_by_category": {
+                "nope.scene_instance.json_c": [{"position": [1, 0, 1], "object_id": 1, "view_points": vp}],
+                "synth_21.scene_instance.json_c": [{"position": [1, 0, 1], "object_id": 1, "view_points": vp}]
+            }
+        }),
+    );
+    let mut o = RunOptions::new(f.root.join("bad/val.json.gz"), f.root.join("scenes"), f.root.join("badrun"));
+    o.cache = f.root.join("cache");
+    let s = run(&o, &|_| {}).unwrap();
+    assert_eq!(s.overall.errors, 4, "{:?}", s.errors);
+    let why = |k: &str| s.errors.iter().find(|(key, _)| key.ends_with(k)).map(|(_, w)| w.clone()).unwrap();
+    assert!(why("nope.scene_instance.json:0").contains("nope.scene_instance.json"));
+    assert!(why(":1").contains("goals_by_category") && why(":1").contains("missing"));
+    assert!(why(":2").contains("start_rotation") && why(":2").contains("val.json.gz"));
+    assert!(why(":3").contains("not navigable"));
+}

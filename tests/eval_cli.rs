@@ -1,0 +1,106 @@
+//! The `modnav` binary end to end: `dataset build`, `episodes info|validate`, `eval`, a `kill -9`
+//! in the middle of `eval` and `--resume` after it.
+
+use std::path::Path;
+use std::process::Command;
+
+fn modnav() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_modnav"))
+}
+
+fn ok(c: &mut Command) -> String {
+    let out = c.output().unwrap();
+    assert!(out.status.success(), "{:?}: {}", c, String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn results(p: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v["wall_time_s"] = 0.into();
+            v["timing"] = serde_json::Value::Null;
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn episodes_info_matches_the_fixture() {
+    let fx = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/fixtures/habitat-challenge/objectnav_hm3d_v2_val_mini/val_mini.json.gz");
+    let out = ok(modnav().args(["episodes", "info", "--json"]).arg(&fx));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["episodes"], 15);
+    assert_eq!(v["goals"], 31, "1 tv + 2 beds + 12 chairs + 2 toilets + 3 sofas + 11 plants");
+    assert_eq!(v["scenes"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn build_validate_eval_kill_and_resume() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |s: &str| d.path().join(s);
+    let cache = p("cache");
+    ok(modnav().args(["scene", "gen", "--seed", "31", "--rooms", "3", "--out"]).arg(p("scenes")));
+    let out = ok(modnav()
+        .args(["dataset", "build", "--rare", "--los", "raycast", "--seed", "2", "--scenes"])
+        .arg(p("scenes"))
+        .arg("--out")
+        .arg(p("ds"))
+        .arg("--cache")
+        .arg(&cache));
+    assert!(out.contains("episodes"), "{out}");
+    let ds = p("ds/val.json.gz");
+    let v = ok(modnav()
+        .args(["episodes", "validate"])
+        .arg(&ds)
+        .arg("--scenes")
+        .arg(p("scenes"))
+        .arg("--cache")
+        .arg(&cache));
+    assert!(v.contains("0 problem(s)"), "{v}");
+    // Full reference run.
+    let eval = |out: &str| {
+        let mut c = modnav();
+        c.args(["eval", "--agent", "oracle", "--sensors", "gpu", "--resolution", "128x128", "--dataset"])
+            .arg(&ds)
+            .arg("--scenes")
+            .arg(p("scenes"))
+            .arg("--cache")
+            .arg(&cache)
+            .arg("--out")
+            .arg(p(out));
+        c
+    };
+    let table = ok(&mut eval("full"));
+    assert!(table.contains("| **all** |"), "{table}");
+    let full = results(&p("full/results.jsonl"));
+    assert!(full.len() >= 10);
+
+    // kill -9 once a few episodes are written.
+    let mut child = eval("killed").stderr(std::process::Stdio::null()).spawn().unwrap();
+    let log = p("killed/results.jsonl");
+    let t0 = std::time::Instant::now();
+    loop {
+        let n = std::fs::read(&log).map(|b| b.iter().filter(|c| **c == b'\n').count()).unwrap_or(0);
+        if n >= 3 || t0.elapsed().as_secs() > 120 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let bytes = std::fs::read(&log).unwrap();
+    let complete = bytes.iter().filter(|c| **c == b'\n').count();
+    assert!(complete < full.len(), "the run finished before it could be killed");
+    for line in bytes.split(|c| *c == b'\n').take(complete) {
+        serde_json::from_slice::<serde_json::Value>(line).expect("every complete line is valid JSON");
+    }
+    // Resume finishes the rest; the result equals the uninterrupted run.
+    let mut c = eval("killed");
+    c.arg("--resume");
+    ok(&mut c);
+    assert_eq!(results(&log), full);
+}

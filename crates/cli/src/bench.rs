@@ -53,6 +53,16 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 768)]
         dim: usize,
     },
+    /// Simulator steps/s (render + step) and oracle episodes/min on generated apartments, at
+    /// 256×256 and 640×480 with 1 and 2 workers; and view-point/episode generation rates.
+    Sim {
+        /// Episodes per measurement (taken from a dataset built from two generated apartments).
+        #[arg(long, default_value_t = 40)]
+        episodes: usize,
+        /// Print JSON lines.
+        #[arg(long)]
+        json: bool,
+    },
     /// Scene loading: wall time per load and peak resident memory.
     Scene {
         /// Scene to load; without it a synthetic scene is generated (in a child process) first.
@@ -84,6 +94,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
         }
         BenchCommand::Nav { scenes, queries, goals, objectnav } => bench_nav(scenes, queries, goals, objectnav),
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
+        BenchCommand::Sim { episodes, json } => bench_sim(episodes, json),
     }
 }
 
@@ -273,4 +284,73 @@ fn bench_scene(scene: Option<PathBuf>, detail: u32, runs: u32, json: bool) -> Re
         );
     }
     Ok(())
+}
+
+fn bench_sim(episodes: usize, json: bool) -> Result<()> {
+    use modnav_dataset::builder::{build, BuildOptions, Los};
+    use modnav_eval::runner::{run, RunOptions, SensorChoice};
+    let dir = tempfile_dir("modnav-bench-sim")?;
+    for (seed, floors) in [(41u64, 1u32), (42, 2)] {
+        modnav_scene::synth::generate(
+            &modnav_scene::synth::GenOptions { seed, rooms: 4, floors, detail: 1 },
+            &dir.join("scenes"),
+        )?;
+    }
+    let cache = dir.join("cache");
+    println!("| what | backend / resolution | workers | rate |");
+    println!("|---|---|---:|---:|");
+    // Dataset generation: view points (candidates tested) per second and episodes per minute.
+    for (los, name) in [(Los::Raycast, "raycast"), (Los::Gpu, "gpu")] {
+        for workers in [1usize, 2] {
+            let mut o = BuildOptions::new(dir.join("scenes"), dir.join(format!("ds_{name}_{workers}")));
+            o.rare = true;
+            o.los = los;
+            o.workers = workers;
+            o.cache = cache.clone();
+            let t0 = std::time::Instant::now();
+            let r = build(&o, &|_| {})?;
+            let s = t0.elapsed().as_secs_f64();
+            let (vps, epm) = (r.candidates as f64 / s, r.episodes as f64 / s * 60.0);
+            if json {
+                println!("{}", serde_json::json!({"bench": "dataset", "los": name, "workers": workers, "candidates_per_s": vps, "view_points": r.view_points, "episodes_per_min": epm, "seconds": s}));
+            } else {
+                println!("| dataset build: candidates tested/s | {name} 640×480 | {workers} | {vps:.0} |");
+                println!("| dataset build: episodes/min | {name} 640×480 | {workers} | {epm:.0} |");
+            }
+        }
+    }
+    let ds = dir.join("ds_raycast_1/val.json.gz");
+    for (w, h) in [(256u32, 256u32), (640, 480)] {
+        for workers in [1usize, 2] {
+            let out = dir.join(format!("run_{w}_{workers}"));
+            let _ = std::fs::remove_dir_all(&out);
+            let mut o = RunOptions::new(ds.clone(), dir.join("scenes"), out);
+            o.sensors = SensorChoice::Gpu;
+            o.agent.width = w;
+            o.agent.image_height = h;
+            o.workers = workers;
+            o.limit = Some(episodes);
+            o.cache = cache.clone();
+            let t0 = std::time::Instant::now();
+            let s = run(&o, &|_| {})?;
+            let secs = t0.elapsed().as_secs_f64();
+            let steps_s = s.time.steps as f64 / secs;
+            let epm = (s.overall.episodes + s.overall.errors) as f64 / secs * 60.0;
+            if json {
+                println!("{}", serde_json::json!({"bench": "sim", "width": w, "height": h, "workers": workers, "steps_per_s": steps_s, "episodes_per_min": epm, "sim_ms_per_step": s.time.sim_ms, "policy_ms_per_step": s.time.policy_ms, "success": s.overall.success.mean}));
+            } else {
+                println!("| oracle: simulator steps/s (RGB-D-semantic + step) | wgpu {w}×{h} | {workers} | {steps_s:.0} |");
+                println!("| oracle: episodes/min | wgpu {w}×{h} | {workers} | {epm:.1} |");
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
+fn tempfile_dir(name: &str) -> Result<PathBuf> {
+    let d = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d)?;
+    Ok(d)
 }

@@ -312,7 +312,10 @@ fn bench_sim(episodes: usize, json: bool) -> Result<()> {
             let s = t0.elapsed().as_secs_f64();
             let (vps, epm) = (r.candidates as f64 / s, r.episodes as f64 / s * 60.0);
             if json {
-                println!("{}", serde_json::json!({"bench": "dataset", "los": name, "workers": workers, "candidates_per_s": vps, "view_points": r.view_points, "episodes_per_min": epm, "seconds": s}));
+                println!(
+                    "{}",
+                    serde_json::json!({"bench": "dataset", "los": name, "workers": workers, "candidates_per_s": vps, "view_points": r.view_points, "episodes_per_min": epm, "seconds": s})
+                );
             } else {
                 println!("| dataset build: candidates tested/s | {name} 640×480 | {workers} | {vps:.0} |");
                 println!("| dataset build: episodes/min | {name} 640×480 | {workers} | {epm:.0} |");
@@ -337,9 +340,14 @@ fn bench_sim(episodes: usize, json: bool) -> Result<()> {
             let steps_s = s.time.steps as f64 / secs;
             let epm = (s.overall.episodes + s.overall.errors) as f64 / secs * 60.0;
             if json {
-                println!("{}", serde_json::json!({"bench": "sim", "width": w, "height": h, "workers": workers, "steps_per_s": steps_s, "episodes_per_min": epm, "sim_ms_per_step": s.time.sim_ms, "policy_ms_per_step": s.time.policy_ms, "success": s.overall.success.mean}));
+                println!(
+                    "{}",
+                    serde_json::json!({"bench": "sim", "width": w, "height": h, "workers": workers, "steps_per_s": steps_s, "episodes_per_min": epm, "sim_ms_per_step": s.time.sim_ms, "policy_ms_per_step": s.time.policy_ms, "success": s.overall.success.mean})
+                );
             } else {
-                println!("| oracle: simulator steps/s (RGB-D-semantic + step) | wgpu {w}×{h} | {workers} | {steps_s:.0} |");
+                println!(
+                    "| oracle: simulator steps/s (RGB-D-semantic + step) | wgpu {w}×{h} | {workers} | {steps_s:.0} |"
+                );
                 println!("| oracle: episodes/min | wgpu {w}×{h} | {workers} | {epm:.1} |");
             }
         }

@@ -1,0 +1,93 @@
+//! Image and text encoders behind one trait.
+//!
+//! * [`Encoder`] — `embed_images` (batched), `embed_text`, `dim`, `supports_text`; embeddings are
+//!   L2-normalised unless the model's manifest says otherwise.
+//! * [`appearance::AppearanceEncoder`] — built in, needs no files: colour and gradient histograms
+//!   over a spatial pyramid. No text tower.
+//! * [`onnx::OnnxEncoder`] — ONNX Runtime (`ort`, loaded from `ORT_DYLIB_PATH`) running CLIP-style
+//!   exports described by a [`manifest::Manifest`] (`model.toml`).
+//! * [`cache::CachedEncoder`] — a content-hash cache of image embeddings in front of any encoder.
+//! * [`tiny`] — tiny ONNX models written byte by byte (no protobuf library), with the same
+//!   input/output contract as CLIP exports, for tests.
+
+pub mod appearance;
+pub mod cache;
+pub mod manifest;
+pub mod onnx;
+pub mod preprocess;
+pub mod tiny;
+
+pub use appearance::AppearanceEncoder;
+pub use cache::CachedEncoder;
+pub use manifest::Manifest;
+pub use onnx::OnnxEncoder;
+
+use modnav_core::Rgb8;
+
+/// An embedding vector.
+pub type Embedding = Vec<f32>;
+
+/// Why an encoder could not embed.
+#[derive(Debug, thiserror::Error)]
+pub enum EmbedError {
+    /// The encoder has no text tower.
+    #[error("the `{encoder}` encoder has no text tower: use image queries, or an ONNX model whose model.toml has a [text] section")]
+    NoText {
+        /// Encoder name.
+        encoder: String,
+    },
+    /// Bad input (manifest, files), naming file and field.
+    #[error(transparent)]
+    Input(#[from] modnav_core::InputError),
+    /// ONNX Runtime could not be loaded.
+    #[error("ONNX Runtime: {0}")]
+    Runtime(String),
+    /// The model failed or returned something unexpected.
+    #[error("{model}: {message}")]
+    Model {
+        /// Model name or file.
+        model: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// Result alias.
+pub type Result<T, E = EmbedError> = std::result::Result<T, E>;
+
+/// An image (and optionally text) encoder.
+pub trait Encoder: Send + Sync {
+    /// A name for reports.
+    fn name(&self) -> &str;
+    /// Embedding dimension.
+    fn dim(&self) -> usize;
+    /// Whether [`Encoder::embed_text`] works.
+    fn supports_text(&self) -> bool;
+    /// Embeds a batch of images.
+    fn embed_images(&self, images: &[Rgb8]) -> Result<Vec<Embedding>>;
+    /// Embeds a batch of texts; [`EmbedError::NoText`] without a text tower.
+    fn embed_text(&self, texts: &[&str]) -> Result<Vec<Embedding>>;
+}
+
+/// Scales `v` to unit length (left as is when it is all zeros).
+pub fn l2_normalize(v: &mut [f32]) {
+    let n = v.iter().map(|x| x * x).sum::<f32>().sqrt();
+    if n > 0.0 {
+        v.iter_mut().for_each(|x| *x /= n);
+    }
+}
+
+/// Cosine similarity (dot product of unit vectors; normalises defensively).
+pub fn cosine(a: &[f32], b: &[f32]) -> f32 {
+    let (mut d, mut na, mut nb) = (0.0f32, 0.0f32, 0.0f32);
+    for (x, y) in a.iter().zip(b) {
+        d += x * y;
+        na += x * x;
+        nb += y * y;
+    }
+    if na == 0.0 || nb == 0.0 {
+        0.0
+    } else {
+        d / (na.sqrt() * nb.sqrt())
+    }
+}

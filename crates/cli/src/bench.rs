@@ -63,6 +63,16 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Embeddings per second for each encoder at batch 1 and 16, and retrieval time from the cache
+    /// for 15 images.
+    Embed {
+        /// Model manifest of the ONNX backend (default: the installed EfficientNet-Lite0).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Images per measurement.
+        #[arg(long, default_value_t = 64)]
+        images: usize,
+    },
     /// Scene loading: wall time per load and peak resident memory.
     Scene {
         /// Scene to load; without it a synthetic scene is generated (in a child process) first.
@@ -95,6 +105,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
         BenchCommand::Nav { scenes, queries, goals, objectnav } => bench_nav(scenes, queries, goals, objectnav),
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
         BenchCommand::Sim { episodes, json } => bench_sim(episodes, json),
+        BenchCommand::Embed { model, images } => bench_embed(model, images),
     }
 }
 
@@ -361,4 +372,82 @@ fn tempfile_dir(name: &str) -> Result<PathBuf> {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d)?;
     Ok(d)
+}
+
+fn bench_embed(model: Option<PathBuf>, n: usize) -> Result<()> {
+    use modnav_embed::Encoder;
+    // 640×480 frames with structure (gradients and a few blocks), as a sensor would give.
+    let frames: Vec<modnav_core::Rgb8> = (0..n)
+        .map(|k| {
+            let (w, h) = (640u32, 480u32);
+            let data = (0..w * h)
+                .map(|i| {
+                    let (x, y) = (i % w, i / w);
+                    let block = ((x / 80 + y / 60 + k as u32) % 3) as u8;
+                    [(x / 3) as u8 ^ (block * 60), (y / 2) as u8, (k as u8).wrapping_mul(37) ^ (block * 80)]
+                })
+                .collect();
+            modnav_core::Rgb8 { width: w, height: h, data }
+        })
+        .collect();
+    let mut encoders: Vec<Box<dyn Encoder>> = vec![Box::new(modnav_embed::AppearanceEncoder)];
+    let default_model = std::env::var("MODNAV_TOOLS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| PathBuf::from(".tools"))
+        .join("models/efficientnet-lite0/model.toml");
+    let model = model.unwrap_or(default_model);
+    if model.is_file() {
+        encoders.push(Box::new(modnav_embed::OnnxEncoder::open(&model)?));
+    } else {
+        eprintln!("note: {} not found; ONNX rows skipped (scripts/setup-deps.sh installs it)", model.display());
+    }
+    println!("| encoder | dim | batch | embeddings/s (640×480 input) |");
+    println!("|---|---:|---:|---:|");
+    for e in &encoders {
+        for batch in [1usize, 16] {
+            let _ = e.embed_images(&frames[..batch.min(frames.len())])?; // warm-up
+            let t0 = Instant::now();
+            let mut done = 0;
+            for chunk in frames.chunks(batch) {
+                done += e.embed_images(chunk)?.len();
+            }
+            let rate = done as f64 / t0.elapsed().as_secs_f64();
+            println!("| {} | {} | {batch} | {rate:.1} |", e.name(), e.dim());
+        }
+    }
+    // Retrieval from the cache: 15 JPEG images (640×480) stored, then read back offline.
+    use modnav_retrieve::ImageSource;
+    let dir = tempfile_dir("modnav-bench-retrieve")?;
+    let cache = modnav_retrieve::cache::Cache::new(&dir);
+    let mut entries = Vec::new();
+    for (i, f) in frames.iter().cycle().take(15).enumerate() {
+        let im = image::RgbImage::from_fn(f.width, f.height, |x, y| image::Rgb(f.data[(y * f.width + x) as usize]));
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        image::DynamicImage::ImageRgb8(im).write_to(&mut bytes, image::ImageFormat::Jpeg)?;
+        let mut b = bytes.into_inner();
+        b.push(i as u8); // distinct content
+        entries.push(cache.put_image(&format!("http://127.0.0.1/{i}.jpg"), &b)?);
+    }
+    cache.put_manifest(&modnav_retrieve::cache::Manifest {
+        query: "bench".into(),
+        source: "generic".into(),
+        fetched_at: 0,
+        requested: 15,
+        images: entries,
+    })?;
+    let mut cfg = modnav_retrieve::web::WebConfig::generic("http://127.0.0.1:9/?q={query}");
+    cfg.offline = true;
+    let web = modnav_retrieve::web::WebSource::new(cfg, cache)?;
+    let runs = 10;
+    let t0 = Instant::now();
+    for _ in 0..runs {
+        let got = web.fetch("bench", 15)?;
+        anyhow::ensure!(got.images.len() == 15, "expected 15 cached images");
+    }
+    println!(
+        "\nretrieval from the cache, 15 JPEG images 640×480 (read, SHA-256 check, decode): {:.1} ms",
+        t0.elapsed().as_secs_f64() * 1e3 / runs as f64
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
 }

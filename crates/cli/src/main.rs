@@ -9,6 +9,7 @@ mod dataset_cmd;
 mod eval_cmd;
 mod nav_cmd;
 mod render_cmd;
+mod retrieve_cmd;
 mod scene_cmd;
 
 #[derive(Parser)]
@@ -68,6 +69,8 @@ enum Command {
     },
     /// Evaluate a policy on an ObjectNav dataset (parallel, resumable, shardable); `eval merge`.
     Eval(eval_cmd::EvalArgs),
+    /// Images for text queries (web search with a cache, a folder, or the object's own model).
+    Retrieve(retrieve_cmd::RetrieveArgs),
     /// Asset preprocessing.
     Assets {
         #[command(subcommand)]
@@ -129,6 +132,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Episodes { command } => dataset_cmd::episodes(command),
         Command::Dataset { command } => dataset_cmd::dataset(command),
         Command::Eval(args) => eval_cmd::run_cmd(args),
+        Command::Retrieve(args) => retrieve_cmd::run(args),
         Command::Render { scene, position, rotation, width, height, hfov, out } => {
             render_cmd::render(&scene, position, rotation, (width, height, hfov), &out)
         }

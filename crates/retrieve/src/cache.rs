@@ -1,0 +1,126 @@
+//! The on-disk retrieval cache: `queries/<key>.json` manifests (query, source, time, the images'
+//! URLs and hashes) and `images/<sha256>.<ext>` (content-addressed). Every file is written to a
+//! temporary sibling and renamed, so the cache never holds a partial file under its final name.
+
+use crate::{decode, Fetched, Result, RetrieveError, Retrieved};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// One cached image.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Entry {
+    /// Where it came from.
+    pub url: String,
+    /// SHA-256 of the bytes.
+    pub sha256: String,
+    /// File name under `images/`.
+    pub file: String,
+}
+
+/// A query's manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The query.
+    pub query: String,
+    /// The source's name.
+    pub source: String,
+    /// Unix time of the fetch, seconds.
+    pub fetched_at: u64,
+    /// How many images were asked for (a later request for as many or fewer is served from here,
+    /// even when some candidates failed).
+    #[serde(default)]
+    pub requested: usize,
+    /// The images in result order.
+    pub images: Vec<Entry>,
+}
+
+/// The cache folder.
+#[derive(Debug, Clone)]
+pub struct Cache {
+    /// Its root.
+    pub root: PathBuf,
+}
+
+fn fnv(s: &str) -> u64 {
+    s.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+impl Cache {
+    /// A cache at `root` (created on first write).
+    pub fn new(root: impl Into<PathBuf>) -> Self {
+        Self { root: root.into() }
+    }
+
+    /// The default folder: `$MODNAV_CACHE/retrieval`, else `~/.cache/modnav/retrieval`.
+    pub fn default_root() -> PathBuf {
+        if let Ok(d) = std::env::var("MODNAV_CACHE") {
+            return PathBuf::from(d).join("retrieval");
+        }
+        PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into())).join(".cache/modnav/retrieval")
+    }
+
+    fn manifest_path(&self, source: &str, query: &str) -> PathBuf {
+        let slug: String = query
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' })
+            .take(40)
+            .collect();
+        self.root.join("queries").join(format!("{slug}-{:016x}.json", fnv(&format!("{source}\u{0}{query}"))))
+    }
+
+    /// Writes `bytes` atomically.
+    pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+        let io = |source| RetrieveError::Io { path: path.to_path_buf(), source };
+        if let Some(d) = path.parent() {
+            std::fs::create_dir_all(d).map_err(io)?;
+        }
+        let tmp = path.with_extension(
+            format!("tmp{}.{:?}", std::process::id(), std::thread::current().id()).replace(['(', ')'], ""),
+        );
+        std::fs::write(&tmp, bytes).map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            io(e)
+        })
+    }
+
+    /// Stores an image's bytes; returns its entry.
+    pub fn put_image(&self, url: &str, bytes: &[u8]) -> Result<Entry> {
+        let sha = crate::sha256_hex(bytes);
+        let ext = if bytes.starts_with(&[0x89, b'P']) { "png" } else { "jpg" };
+        let file = format!("{sha}.{ext}");
+        let path = self.root.join("images").join(&file);
+        if !path.is_file() {
+            Self::write_atomic(&path, bytes)?;
+        }
+        Ok(Entry { url: url.into(), sha256: sha, file })
+    }
+
+    /// Stores a query's manifest (after its images).
+    pub fn put_manifest(&self, m: &Manifest) -> Result<()> {
+        let mut bytes = serde_json::to_vec_pretty(m).expect("manifest serialises");
+        bytes.push(b'\n');
+        Self::write_atomic(&self.manifest_path(&m.source, &m.query), &bytes)
+    }
+
+    /// The cached manifest of `query` from `source`, if any.
+    pub fn manifest(&self, source: &str, query: &str) -> Option<Manifest> {
+        let bytes = std::fs::read(self.manifest_path(source, query)).ok()?;
+        serde_json::from_slice(&bytes).ok()
+    }
+
+    /// The cached images of `query` (up to `n`), decoded; `None` when not cached or incomplete.
+    pub fn get(&self, source: &str, query: &str, n: usize) -> Option<Fetched> {
+        let m = self.manifest(source, query)?;
+        let mut out = Fetched { from_cache: true, ..Default::default() };
+        for e in m.images.iter().take(n) {
+            let bytes = std::fs::read(self.root.join("images").join(&e.file)).ok()?;
+            if crate::sha256_hex(&bytes) != e.sha256 {
+                return None;
+            }
+            let image = decode(&bytes).ok()?;
+            out.images.push(Retrieved { image, provenance: e.url.clone(), sha256: e.sha256.clone() });
+        }
+        Some(out)
+    }
+}

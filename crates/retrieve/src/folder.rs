@@ -1,0 +1,46 @@
+//! `DIR/<query>/*.{jpg,jpeg,png}`: images a user collected, sorted by file name.
+
+use crate::{decode, Fetched, ImageError, ImageSource, Result, RetrieveError, Retrieved};
+use std::path::PathBuf;
+
+/// A folder of image folders named by query.
+#[derive(Debug, Clone)]
+pub struct FolderSource {
+    /// The root.
+    pub root: PathBuf,
+}
+
+impl ImageSource for FolderSource {
+    fn name(&self) -> &str {
+        "dir"
+    }
+
+    fn fetch(&self, query: &str, n: usize) -> Result<Fetched> {
+        let dir = self.root.join(query);
+        let rd = std::fs::read_dir(&dir).map_err(|source| RetrieveError::Io { path: dir.clone(), source })?;
+        let mut files: Vec<PathBuf> = rd
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                matches!(
+                    p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(),
+                    Some("jpg" | "jpeg" | "png")
+                )
+            })
+            .collect();
+        files.sort();
+        let mut out = Fetched::default();
+        for p in files {
+            if out.images.len() >= n {
+                break;
+            }
+            let src = p.display().to_string();
+            match std::fs::read(&p).map_err(|e| e.to_string()).and_then(|b| decode(&b).map(|im| (b, im))) {
+                Ok((bytes, image)) => {
+                    out.images.push(Retrieved { image, provenance: src, sha256: crate::sha256_hex(&bytes) })
+                }
+                Err(reason) => out.errors.push(ImageError { source: src, reason }),
+            }
+        }
+        Ok(out)
+    }
+}

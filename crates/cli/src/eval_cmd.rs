@@ -73,6 +73,18 @@ struct RunArgs {
     /// Navmesh cache folder.
     #[arg(long)]
     cache: Option<PathBuf>,
+    /// Encoder of the exploration policies: `appearance` or a model.toml.
+    #[arg(long, default_value = "appearance")]
+    encoder: String,
+    /// Query images: `catalog` (renders of the object) or a folder DIR/<category>/*.jpg|png.
+    #[arg(long, default_value = "catalog")]
+    retrieval: String,
+    /// Navigate when the best place scores at least this (IMPRINT: 0.40).
+    #[arg(long)]
+    threshold: Option<f32>,
+    /// Retrieved images per query.
+    #[arg(long)]
+    images: Option<usize>,
 }
 
 pub fn run_cmd(args: EvalArgs) -> Result<()> {
@@ -94,6 +106,20 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
     opts.metrics.success_distance = a.success_distance;
     opts.sensors = a.sensors;
     opts.limit = a.limit;
+    opts.encoder = match a.encoder.as_str() {
+        "appearance" => modnav_eval::runner::EncoderChoice::Appearance,
+        p => modnav_eval::runner::EncoderChoice::Onnx(PathBuf::from(p)),
+    };
+    opts.retrieval = match a.retrieval.as_str() {
+        "catalog" => modnav_eval::runner::RetrievalChoice::Catalog,
+        d => modnav_eval::runner::RetrievalChoice::Dir(PathBuf::from(d)),
+    };
+    if let Some(t) = a.threshold {
+        opts.explore.threshold = t;
+    }
+    if let Some(n) = a.images {
+        opts.explore.images = n;
+    }
     if let Some(c) = a.cache {
         opts.cache = c;
     }

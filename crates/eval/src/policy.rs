@@ -14,6 +14,14 @@ pub trait Policy: Send {
     fn reset(&mut self, spec: &EpisodeSpec, sim: &Simulator, rng: Rng);
     /// The next action.
     fn act(&mut self, obs: &Observation, sim: &Simulator) -> Action;
+    /// Why the episode cannot run with this policy (checked after `reset`), e.g. no query images.
+    fn setup_error(&self) -> Option<String> {
+        None
+    }
+    /// Time spent per part in the current episode.
+    fn timing(&self) -> crate::explore::PolicyTiming {
+        Default::default()
+    }
 }
 
 /// The policies `modnav eval --agent` knows.
@@ -22,6 +30,12 @@ pub trait Policy: Send {
 pub enum PolicyKind {
     /// The greedy geodesic follower on the true navmesh.
     Oracle,
+    /// VLFM-style frontier exploration scored by the value map.
+    Frontier,
+    /// Random frontier choice (baseline).
+    Random,
+    /// IMPRINT: frontiers and goals from the similarity grid.
+    Imprint,
 }
 
 impl std::str::FromStr for PolicyKind {
@@ -29,7 +43,10 @@ impl std::str::FromStr for PolicyKind {
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
             "oracle" => Ok(PolicyKind::Oracle),
-            other => Err(format!("unknown agent `{other}` (expected: oracle)")),
+            "frontier" => Ok(PolicyKind::Frontier),
+            "random" => Ok(PolicyKind::Random),
+            "imprint" => Ok(PolicyKind::Imprint),
+            other => Err(format!("unknown agent `{other}` (expected: oracle, frontier, random, imprint)")),
         }
     }
 }

@@ -83,6 +83,23 @@ pub struct RunOptions {
     pub cache: PathBuf,
     /// Run at most this many episodes (after sharding), for quick looks.
     pub limit: Option<usize>,
+    /// Exploration policy settings.
+    #[serde(default)]
+    pub explore: crate::explore::ExploreOptions,
+    /// Encoder of the exploration policies.
+    #[serde(default = "appearance")]
+    pub encoder: EncoderChoice,
+    /// Query image source of the exploration policies.
+    #[serde(default = "catalog")]
+    pub retrieval: RetrievalChoice,
+}
+
+fn appearance() -> EncoderChoice {
+    EncoderChoice::Appearance
+}
+
+fn catalog() -> RetrievalChoice {
+    RetrievalChoice::Catalog
 }
 
 impl RunOptions {
@@ -103,6 +120,9 @@ impl RunOptions {
             sensors: SensorChoice::Auto,
             cache: modnav_nav::io::default_cache_dir(),
             limit: None,
+            explore: Default::default(),
+            encoder: EncoderChoice::Appearance,
+            retrieval: RetrievalChoice::Catalog,
         }
     }
 
@@ -119,6 +139,35 @@ pub struct Timing {
     pub sim_s: f64,
     /// Policy decisions (mapping, encoding, planning).
     pub policy_s: f64,
+    /// Of which image encoding.
+    #[serde(default)]
+    pub encode_s: f64,
+    /// Of which map updates.
+    #[serde(default)]
+    pub map_s: f64,
+    /// Of which target choice and planning.
+    #[serde(default)]
+    pub plan_s: f64,
+}
+
+/// The encoder of the exploration policies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EncoderChoice {
+    /// The built-in appearance encoder.
+    Appearance,
+    /// An ONNX model described by this `model.toml`.
+    Onnx(PathBuf),
+}
+
+/// Where query images come from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RetrievalChoice {
+    /// Renders of the target object's own model (the episode's scene).
+    Catalog,
+    /// `DIR/<category>/*.{jpg,png}`.
+    Dir(PathBuf),
 }
 
 /// One line of `results.jsonl`.
@@ -265,15 +314,59 @@ impl Shared<'_> {
     }
 }
 
-fn make_policy(opts: &RunOptions) -> Box<dyn Policy> {
-    match opts.policy {
-        PolicyKind::Oracle => Box::new(OraclePolicy::new(
-            opts.metrics.success_distance,
-            opts.agent.forward_step,
-            opts.agent.turn_angle_deg,
-            opts.metrics.distance_to,
-        )),
-    }
+fn make_policy(opts: &RunOptions) -> Result<Box<dyn Policy>, String> {
+    use crate::explore::{ExploreKind, ExplorePolicy};
+    let kind = match opts.policy {
+        PolicyKind::Oracle => {
+            return Ok(Box::new(OraclePolicy::new(
+                opts.metrics.success_distance,
+                opts.agent.forward_step,
+                opts.agent.turn_angle_deg,
+                opts.metrics.distance_to,
+            )))
+        }
+        PolicyKind::Frontier => ExploreKind::Frontier,
+        PolicyKind::Random => ExploreKind::Random,
+        PolicyKind::Imprint => ExploreKind::Imprint,
+    };
+    let encoder: Arc<dyn modnav_embed::Encoder> = match &opts.encoder {
+        EncoderChoice::Appearance => Arc::new(modnav_embed::AppearanceEncoder),
+        EncoderChoice::Onnx(p) => Arc::new(modnav_embed::OnnxEncoder::open(p).map_err(|e| e.to_string())?),
+    };
+    let seed = opts.seed;
+    let retrieve: crate::explore::Retriever = match &opts.retrieval {
+        RetrievalChoice::Dir(d) => {
+            let src = modnav_retrieve::folder::FolderSource { root: d.clone() };
+            Arc::new(move |_sim, q, n| {
+                use modnav_retrieve::ImageSource;
+                src.fetch(q, n).map(|f| f.images.into_iter().map(|r| r.image).collect()).map_err(|e| e.to_string())
+            })
+        }
+        RetrievalChoice::Catalog => {
+            let sources: Mutex<BTreeMap<String, Arc<modnav_retrieve::catalog::CatalogSource>>> =
+                Mutex::new(BTreeMap::new());
+            Arc::new(move |sim: &Simulator, q: &str, n: usize| {
+                use modnav_retrieve::ImageSource;
+                let key = sim.scene.source.display().to_string();
+                let src = {
+                    let mut m = sources.lock().unwrap_or_else(|p| p.into_inner());
+                    match m.get(&key) {
+                        Some(s) => s.clone(),
+                        None => {
+                            let s = Arc::new(
+                                modnav_retrieve::catalog::CatalogSource::new(sim.scene.clone(), 224, seed)
+                                    .map_err(|e| e.to_string())?,
+                            );
+                            m.insert(key, s.clone());
+                            s
+                        }
+                    }
+                };
+                src.fetch(q, n).map(|f| f.images.into_iter().map(|r| r.image).collect()).map_err(|e| e.to_string())
+            })
+        }
+    };
+    Ok(Box::new(ExplorePolicy::new(kind, opts.explore.clone(), encoder, retrieve)))
 }
 
 /// The worker's simulator for `scene_id`, switching scenes (and keeping the renderer) when needed.
@@ -336,6 +429,9 @@ impl Worker {
             Err(e) => return fail(e.to_string()),
         };
         self.policy.reset(spec, sim, Rng::stream(opts.seed, &spec.key));
+        if let Some(why) = self.policy.setup_error() {
+            return fail(why);
+        }
         let mut timing = Timing::default();
         while !task.is_done() {
             let tp = Instant::now();
@@ -348,6 +444,8 @@ impl Worker {
             }
             timing.sim_s += ts.elapsed().as_secs_f64();
         }
+        let pt = self.policy.timing();
+        (timing.encode_s, timing.map_s, timing.plan_s) = (pt.encode_s, pt.map_s, pt.plan_s);
         let m = &task.measures;
         let finite = |v: f32| v.is_finite().then_some(v as f64);
         EpisodeResult {
@@ -374,6 +472,9 @@ impl Worker {
 fn self_name(opts: &RunOptions) -> &'static str {
     match opts.policy {
         PolicyKind::Oracle => "oracle",
+        PolicyKind::Frontier => "frontier",
+        PolicyKind::Random => "random",
+        PolicyKind::Imprint => "imprint",
     }
 }
 
@@ -459,11 +560,14 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
         k(a).cmp(&k(b))
     });
 
+    // Built once here so that a bad encoder or model fails the run before any episode.
+    let probe = make_policy(opts).map_err(EvalError::Other)?;
     let render = match opts.sensors {
         SensorChoice::None => false,
         SensorChoice::Gpu => true,
-        SensorChoice::Auto => make_policy(opts).needs_images(),
+        SensorChoice::Auto => probe.needs_images(),
     };
+    drop(probe);
     let scenes = todo.iter().filter_map(|s| s.as_ref().ok()).map(|s| (s.scene_id.clone(), OnceLock::new())).collect();
     let shared = Shared { opts, scenes, render };
     let file = std::fs::OpenOptions::new().create(true).append(true).open(&results_path).map_err(io(&results_path))?;
@@ -476,7 +580,7 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     let write_err: Mutex<Option<EvalError>> = Mutex::new(None);
     pool.install(|| {
         todo.par_iter().with_max_len(1).for_each_init(
-            || Worker { policy: make_policy(opts), renderer: None, sim: None },
+            || Worker { policy: make_policy(opts).expect("built once before the workers"), renderer: None, sim: None },
             |w, item| {
                 let r = match item {
                     Ok(spec) => w.run(&shared, spec),

@@ -1,0 +1,66 @@
+//! The exploration policies (frontier, random, imprint) run end to end on generated scenes with
+//! rendered observations, the appearance encoder and catalogue retrieval: no errors, finite metrics,
+//! and the same seed gives the same results.
+
+use modnav_dataset::builder::{build, BuildOptions, Los};
+use modnav_eval::runner::{read_results, run, RunOptions};
+use modnav_eval::PolicyKind;
+
+#[test]
+fn exploration_policies_run_and_are_reproducible() {
+    if modnav_render::Renderer::new(modnav_render::Backend::from_env()).is_err() {
+        assert!(std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1"), "no wgpu adapter");
+        eprintln!("skipped: no wgpu adapter");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path();
+    modnav_scene::synth::generate(&modnav_scene::synth::GenOptions { seed: 71, rooms: 3, floors: 1, detail: 1 }, &root.join("scenes"))
+        .unwrap();
+    let mut b = BuildOptions::new(root.join("scenes"), root.join("ds"));
+    b.rare = true;
+    b.los = Los::Raycast;
+    b.cache = root.join("cache");
+    build(&b, &|_| {}).unwrap();
+    let opts = |policy: PolicyKind, out: &str| {
+        let mut o = RunOptions::new(root.join("ds/val.json.gz"), root.join("scenes"), root.join(out));
+        o.policy = policy;
+        o.cache = root.join("cache");
+        o.agent.width = 96;
+        o.agent.image_height = 96;
+        o.max_steps = 30;
+        o.limit = Some(2);
+        o.metrics.success_distance = 1.0;
+        o.explore.images = 3;
+        o.explore.map_size_m = 20.0;
+        o
+    };
+    for (p, name) in [(PolicyKind::Frontier, "frontier"), (PolicyKind::Random, "random"), (PolicyKind::Imprint, "imprint")] {
+        let s = run(&opts(p, name), &|_| {}).unwrap();
+        assert_eq!(s.overall.errors, 0, "{name}: {:?}", s.errors);
+        let rs = read_results(&root.join(name).join("results.jsonl"), false).unwrap();
+        assert_eq!(rs.len(), 2);
+        for r in &rs {
+            assert_eq!(r.policy, name);
+            assert!(r.spl.unwrap().is_finite() && r.soft_spl.unwrap().is_finite(), "{r:?}");
+            assert!(r.steps >= 1 && r.steps <= 30);
+            if name != "random" {
+                assert!(r.timing.encode_s > 0.0 && r.timing.map_s > 0.0, "time breakdown recorded: {:?}", r.timing);
+            }
+        }
+    }
+    // Same seed, same results.
+    run(&opts(PolicyKind::Imprint, "imprint2"), &|_| {}).unwrap();
+    let strip = |p: &str| {
+        read_results(&root.join(p).join("results.jsonl"), false)
+            .unwrap()
+            .into_iter()
+            .map(|mut r| {
+                r.wall_time_s = 0.0;
+                r.timing = Default::default();
+                r
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(strip("imprint"), strip("imprint2"));
+}

@@ -15,8 +15,11 @@ fn exploration_policies_run_and_are_reproducible() {
     }
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();
-    modnav_scene::synth::generate(&modnav_scene::synth::GenOptions { seed: 71, rooms: 3, floors: 1, detail: 1 }, &root.join("scenes"))
-        .unwrap();
+    modnav_scene::synth::generate(
+        &modnav_scene::synth::GenOptions { seed: 71, rooms: 3, floors: 1, detail: 1 },
+        &root.join("scenes"),
+    )
+    .unwrap();
     let mut b = BuildOptions::new(root.join("scenes"), root.join("ds"));
     b.rare = true;
     b.los = Los::Raycast;
@@ -35,7 +38,9 @@ fn exploration_policies_run_and_are_reproducible() {
         o.explore.map_size_m = 20.0;
         o
     };
-    for (p, name) in [(PolicyKind::Frontier, "frontier"), (PolicyKind::Random, "random"), (PolicyKind::Imprint, "imprint")] {
+    for (p, name) in
+        [(PolicyKind::Frontier, "frontier"), (PolicyKind::Random, "random"), (PolicyKind::Imprint, "imprint")]
+    {
         let s = run(&opts(p, name), &|_| {}).unwrap();
         assert_eq!(s.overall.errors, 0, "{name}: {:?}", s.errors);
         let rs = read_results(&root.join(name).join("results.jsonl"), false).unwrap();

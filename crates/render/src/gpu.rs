@@ -146,21 +146,37 @@ fn padded(bytes_per_row: u32) -> u32 {
 impl Renderer {
     /// Opens a device on `backend`. Without any adapter, the error names `mesa-vulkan-drivers`.
     pub fn new(backend: Backend) -> Result<Self, RenderError> {
-        let backends = match backend {
-            Backend::Auto => wgpu::Backends::VULKAN | wgpu::Backends::GL,
-            Backend::Vulkan => wgpu::Backends::VULKAN,
-            Backend::Gl => wgpu::Backends::GL,
+        // Auto tries Vulkan (a GPU, else lavapipe) first and GL only when Vulkan has no adapter:
+        // initialising EGL next to Vulkan for nothing logs errors and has crashed Mesa at exit.
+        let order: &[wgpu::Backends] = match backend {
+            Backend::Auto => &[wgpu::Backends::VULKAN, wgpu::Backends::GL],
+            Backend::Vulkan => &[wgpu::Backends::VULKAN],
+            Backend::Gl => &[wgpu::Backends::GL],
         };
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-        desc.backends = backends;
-        let instance = wgpu::Instance::new(desc);
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            apply_limit_buckets: false,
-        }))
-        .map_err(|e| RenderError::NoAdapter(format!("{e}; install Mesa's software Vulkan driver (apt-get install mesa-vulkan-drivers libvulkan1) or a GPU driver")))?;
+        let mut last = String::from("no backend tried");
+        let mut found = None;
+        for &backends in order {
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+            desc.backends = backends;
+            let instance = wgpu::Instance::new(desc);
+            match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                apply_limit_buckets: false,
+            })) {
+                Ok(a) => {
+                    found = Some(a);
+                    break;
+                }
+                Err(e) => last = format!("{backends:?}: {e}"),
+            }
+        }
+        let adapter = found.ok_or_else(|| {
+            RenderError::NoAdapter(format!(
+                "{last}; install Mesa's software Vulkan driver (apt-get install mesa-vulkan-drivers libvulkan1) or a GPU driver"
+            ))
+        })?;
         let info = adapter.get_info();
         let adapter_name = format!("{:?} {:?} '{}'", info.backend, info.device_type, info.name);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {

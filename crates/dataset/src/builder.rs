@@ -416,7 +416,7 @@ pub fn build(opts: &BuildOptions, progress: &(dyn Fn(&BuildProgress) + Sync)) ->
             progress(&BuildProgress { scene: stem.clone(), done, total, scene_index: si, scenes: files.len() })
         };
         let vps = threads.install(|| scene_view_points(opts, &scene, &nav, &targets, &work, &pool, &tell))?;
-        let dataset_config = dataset_config_of(file, &opts.scenes);
+        let dataset_config = dataset_config_of(&opts.scenes);
         let content = scene_episodes(opts, &scene, &nav, &scene_id, dataset_config, &targets, &vps, &mut report);
         categories.extend(content.episodes.iter().map(|e| e.object_category.clone()));
         contents.push((format!("{stem}.json.gz"), content));
@@ -441,13 +441,12 @@ pub fn build(opts: &BuildOptions, progress: &(dyn Fn(&BuildProgress) + Sync)) ->
 
 /// The dataset config a scene instance belongs to, relative to the scenes folder (habitat's
 /// `scene_dataset_config` field), when there is one.
-fn dataset_config_of(scene: &Path, root: &Path) -> Option<String> {
+fn dataset_config_of(root: &Path) -> Option<String> {
     let rd = std::fs::read_dir(root).ok()?;
     let mut found: Vec<PathBuf> = rd
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.to_string_lossy().ends_with(".scene_dataset_config.json"))
         .collect();
     found.sort();
-    let _ = scene;
     found.first().map(|p| format!("./{}", p.file_name().unwrap_or_default().to_string_lossy()))
 }

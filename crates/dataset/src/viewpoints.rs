@@ -106,8 +106,9 @@ impl DepthProbe<'_> {
                 match r.render_sensors(g, cam, k, s) {
                     Ok(f) => px.iter().map(|&(u, v)| f.depth.get(u, v).copied().unwrap_or(0.0)).collect(),
                     Err(e) => {
+                        // NaN depth: no extent point counts as visible, so a failed render rejects.
                         tracing::warn!("view-point depth render failed: {e}");
-                        vec![0.0; px.len()]
+                        vec![f32::NAN; px.len()]
                     }
                 }
             }

@@ -97,6 +97,12 @@ pub struct StepTimes {
     pub sim_ms: f64,
     /// Policy, ms/step.
     pub policy_ms: f64,
+    /// Of which image encoding, ms/step.
+    pub encode_ms: f64,
+    /// Of which map updates, ms/step.
+    pub map_ms: f64,
+    /// Of which target choice and planning, ms/step.
+    pub plan_ms: f64,
     /// Σ episode wall time, seconds.
     pub wall_s: f64,
 }
@@ -132,6 +138,9 @@ pub fn summarize(results: &[EpisodeResult]) -> Summary {
         steps,
         sim_ms: per(results.iter().map(|r| r.timing.sim_s).sum()),
         policy_ms: per(results.iter().map(|r| r.timing.policy_s).sum()),
+        encode_ms: per(results.iter().map(|r| r.timing.encode_s).sum()),
+        map_ms: per(results.iter().map(|r| r.timing.map_s).sum()),
+        plan_ms: per(results.iter().map(|r| r.timing.plan_s).sum()),
         wall_s: results.iter().map(|r| r.wall_time_s).sum(),
     };
     Summary {
@@ -181,8 +190,8 @@ pub fn markdown(s: &Summary) -> String {
     row(&mut out, "**all**", &s.overall);
     let _ = writeln!(
         out,
-        "\nPer step: simulator {:.2} ms, policy {:.2} ms ({} steps, {:.1} s of episode wall time).",
-        s.time.sim_ms, s.time.policy_ms, s.time.steps, s.time.wall_s
+        "\nPer step: simulator {:.2} ms, policy {:.2} ms (encode {:.2}, map {:.2}, plan {:.2}) ({} steps, {:.1} s of episode wall time).",
+        s.time.sim_ms, s.time.policy_ms, s.time.encode_ms, s.time.map_ms, s.time.plan_ms, s.time.steps, s.time.wall_s
     );
     out
 }

@@ -12,7 +12,7 @@
 //!   navmesh) is recorded with `"error"` and its reason.
 
 use crate::policy::{OraclePolicy, Policy, PolicyKind};
-use crate::report::{self, Summary};
+use crate::report::{self, summarize, Summary};
 use crate::EvalError;
 use modnav_core::Rng;
 use modnav_dataset::{resolve_scene_path, ObjectNavDataset};
@@ -610,5 +610,3 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     report::write_reports(&opts.out, &summary)?;
     Ok(summary)
 }
-
-use crate::report::summarize;

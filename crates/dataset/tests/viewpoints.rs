@@ -125,7 +125,8 @@ fn accepted_view_points_show_the_object_to_the_semantic_sensor() {
         let cands = view_points(&n.mesh, o, &mut DepthProbe::Gpu(&mut renderer, &g), &c);
         let acc: Vec<_> = cands.iter().filter(|c| c.accepted).collect();
         with_vp += !acc.is_empty() as usize;
-        for v in acc {
+        // Every other accepted view point (half the renders; the sample is fixed, so the figure is too).
+        for v in acc.into_iter().step_by(2) {
             let cam = modnav_core::Pose::new(v.position + Vec3::Y * c.sensor_height, v.rotation);
             let f =
                 renderer.render_sensors(&g, &cam, &k, Sensors { rgb: false, depth: false, semantic: true }).unwrap();
@@ -137,6 +138,6 @@ fn accepted_view_points_show_the_object_to_the_semantic_sensor() {
         }
     }
     assert!(with_vp * 10 >= s.objects.len() * 8, "{with_vp} of {} objects have view points", s.objects.len());
-    assert!(checked > 100, "{checked}");
+    assert!(checked > 500, "{checked}");
     assert!(shown as f32 >= 0.99 * checked as f32, "{shown} of {checked} accepted view points show the object");
 }

@@ -274,9 +274,9 @@ impl ExplorePolicy {
 impl Policy for ExplorePolicy {
     fn name(&self) -> &str {
         match self.kind {
-            ExploreKind::Frontier => "frontier",
-            ExploreKind::Random => "random",
-            ExploreKind::Imprint => "imprint",
+            ExploreKind::Frontier => crate::PolicyKind::Frontier.name(),
+            ExploreKind::Random => crate::PolicyKind::Random.name(),
+            ExploreKind::Imprint => crate::PolicyKind::Imprint.name(),
         }
     }
 

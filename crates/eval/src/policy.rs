@@ -38,6 +38,18 @@ pub enum PolicyKind {
     Imprint,
 }
 
+impl PolicyKind {
+    /// The name results carry (`oracle`, `frontier`, `random`, `imprint`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PolicyKind::Oracle => "oracle",
+            PolicyKind::Frontier => "frontier",
+            PolicyKind::Random => "random",
+            PolicyKind::Imprint => "imprint",
+        }
+    }
+}
+
 impl std::str::FromStr for PolicyKind {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -73,7 +85,7 @@ impl OraclePolicy {
 
 impl Policy for OraclePolicy {
     fn name(&self) -> &str {
-        "oracle"
+        PolicyKind::Oracle.name()
     }
     fn needs_images(&self) -> bool {
         false

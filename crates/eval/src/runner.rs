@@ -412,7 +412,7 @@ impl Worker {
                 spec.episode_id.clone(),
                 spec.scene_id.clone(),
                 spec.category.clone(),
-                self_name(opts),
+                opts.policy.name(),
                 why,
             )
         };
@@ -469,15 +469,6 @@ impl Worker {
     }
 }
 
-fn self_name(opts: &RunOptions) -> &'static str {
-    match opts.policy {
-        PolicyKind::Oracle => "oracle",
-        PolicyKind::Frontier => "frontier",
-        PolicyKind::Random => "random",
-        PolicyKind::Imprint => "imprint",
-    }
-}
-
 /// Runs the evaluation; `progress` is called after every episode. Returns the summary written to
 /// `summary.json`.
 pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<Summary, EvalError> {
@@ -522,7 +513,7 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
                 e.id(),
                 e.episode.scene_id.clone(),
                 e.episode.object_category.clone(),
-                self_name(opts),
+                opts.policy.name(),
                 format!("{}: {err}", ds.file_path(e.file).display()),
             )
         }));

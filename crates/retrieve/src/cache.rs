@@ -68,19 +68,11 @@ impl Cache {
         self.root.join("queries").join(format!("{slug}-{:016x}.json", fnv(&format!("{source}\u{0}{query}"))))
     }
 
-    /// Writes `bytes` atomically.
+    /// Writes `bytes` atomically (the scene crate's temporary-and-rename writer).
     pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-        let io = |source| RetrieveError::Io { path: path.to_path_buf(), source };
-        if let Some(d) = path.parent() {
-            std::fs::create_dir_all(d).map_err(io)?;
-        }
-        let tmp = path.with_extension(
-            format!("tmp{}.{:?}", std::process::id(), std::thread::current().id()).replace(['(', ')'], ""),
-        );
-        std::fs::write(&tmp, bytes).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            io(e)
+        modnav_scene::error::write_atomic(path, bytes).map_err(|e| match e {
+            modnav_scene::SceneError::Io { path, source } => RetrieveError::Io { path, source },
+            other => RetrieveError::Io { path: path.to_path_buf(), source: std::io::Error::other(other.to_string()) },
         })
     }
 

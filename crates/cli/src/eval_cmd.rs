@@ -115,7 +115,7 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
         d => modnav_eval::runner::RetrievalChoice::Dir(PathBuf::from(d)),
     };
     if let Some(t) = a.threshold {
-        opts.explore.threshold = t;
+        opts.explore.threshold = Some(t);
     }
     if let Some(n) = a.images {
         opts.explore.images = n;

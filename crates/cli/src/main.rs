@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 mod bench;
 mod dataset_cmd;
+mod demo_cmd;
 mod eval_cmd;
 mod nav_cmd;
 mod render_cmd;
@@ -69,6 +70,8 @@ enum Command {
     },
     /// Evaluate a policy on an ObjectNav dataset (parallel, resumable, shardable); `eval merge`.
     Eval(eval_cmd::EvalArgs),
+    /// The end-to-end demo: scenes, long-tail episodes, every policy, the thesis-shaped tables.
+    Demo(demo_cmd::DemoArgs),
     /// Images for text queries (web search with a cache, a folder, or the object's own model).
     Retrieve(retrieve_cmd::RetrieveArgs),
     /// Asset preprocessing.
@@ -132,6 +135,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Episodes { command } => dataset_cmd::episodes(command),
         Command::Dataset { command } => dataset_cmd::dataset(command),
         Command::Eval(args) => eval_cmd::run_cmd(args),
+        Command::Demo(args) => demo_cmd::run(args),
         Command::Retrieve(args) => retrieve_cmd::run(args),
         Command::Render { scene, position, rotation, width, height, hfov, out } => {
             render_cmd::render(&scene, position, rotation, (width, height, hfov), &out)

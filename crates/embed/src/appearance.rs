@@ -11,6 +11,8 @@ const SIDE: u32 = 64;
 const COLOR_BINS: usize = 72;
 const GRAD_BINS: usize = 8;
 const CELL: usize = COLOR_BINS + GRAD_BINS;
+/// IMPRINT's navigate threshold for this encoder (see `Encoder::navigate_threshold`).
+pub const APPEARANCE_THRESHOLD: f32 = 0.60;
 /// Embedding dimension: 5 pyramid cells × 80 bins.
 pub const DIM: usize = 5 * CELL;
 
@@ -88,6 +90,11 @@ impl Encoder for AppearanceEncoder {
     }
     fn dim(&self) -> usize {
         DIM
+    }
+    /// 0.60: on generated scenes with catalogue queries, the cells scoring above it are the
+    /// target's about half of the time (docs/results.md); everyday scenes score 0.40–0.60.
+    fn navigate_threshold(&self) -> Option<f32> {
+        Some(APPEARANCE_THRESHOLD)
     }
     fn supports_text(&self) -> bool {
         false

@@ -47,6 +47,9 @@ impl<E: Encoder> Encoder for CachedEncoder<E> {
     fn dim(&self) -> usize {
         self.inner.dim()
     }
+    fn navigate_threshold(&self) -> Option<f32> {
+        self.inner.navigate_threshold()
+    }
     fn supports_text(&self) -> bool {
         self.inner.supports_text()
     }

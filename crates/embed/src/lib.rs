@@ -67,6 +67,11 @@ pub trait Encoder: Send + Sync {
     fn embed_images(&self, images: &[Rgb8]) -> Result<Vec<Embedding>>;
     /// Embeds a batch of texts; [`EmbedError::NoText`] without a text tower.
     fn embed_text(&self, texts: &[&str]) -> Result<Vec<Embedding>>;
+    /// The query–cell similarity at which IMPRINT switches to navigating, calibrated for this
+    /// encoder's embedding space (IMPRINT's 0.40 is for BLIP-2's); `None` when not calibrated.
+    fn navigate_threshold(&self) -> Option<f32> {
+        None
+    }
 }
 
 /// Scales `v` to unit length (left as is when it is all zeros).

@@ -109,6 +109,9 @@ pub struct Manifest {
     /// Text tower.
     #[serde(default)]
     pub text: Option<TextTower>,
+    /// IMPRINT's navigate threshold calibrated for this model (see `Encoder::navigate_threshold`).
+    #[serde(default)]
+    pub navigate_threshold: Option<f32>,
     /// The folder the manifest is in (set when read).
     #[serde(skip)]
     pub dir: PathBuf,

@@ -120,6 +120,9 @@ impl Encoder for OnnxEncoder {
     fn dim(&self) -> usize {
         self.manifest.dim
     }
+    fn navigate_threshold(&self) -> Option<f32> {
+        self.manifest.navigate_threshold
+    }
     fn supports_text(&self) -> bool {
         self.text.is_some()
     }

@@ -11,9 +11,14 @@
 //! * explore: the frontier waypoint with the best score (value map at the waypoint; IMPRINT: mean
 //!   score of the 3 embedded cells nearest to it; random: a seeded random frontier, kept until it is
 //!   reached or gone);
-//! * navigate: when the best place's score is at least `threshold` (IMPRINT's 0.40 by default), or
-//!   after `force_after` steps, or when no frontier is left: go to the best place and STOP within
-//!   `stop_radius` (1 m) of it; a better place re-targets.
+//! * navigate: when the best place's score is at least the threshold, or after `force_after`
+//!   steps, or when no frontier is left: go to the best place and STOP within `stop_radius` (1 m)
+//!   of it; a better place re-targets. The threshold is `threshold` when set, else the encoder's
+//!   calibrated [`Encoder::navigate_threshold`], else IMPRINT's 0.40 (BLIP-2's value).
+//!
+//! `random` is IMPRINT with its frontier scoring replaced by a seeded random choice (same grid,
+//! same switching and stopping): the ablation that shows what the similarity-guided exploration
+//! adds.
 //!
 //! The query is the category's retrieved images embedded with the run's encoder (`image` mode), as
 //! IMPRINT's image queries; text and both modes need an encoder with a text tower.
@@ -49,8 +54,9 @@ pub enum ExploreKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ExploreOptions {
-    /// Navigate when the best place scores at least this.
-    pub threshold: f32,
+    /// Navigate when the best place scores at least this (default: the encoder's calibrated value,
+    /// else IMPRINT's 0.40).
+    pub threshold: Option<f32>,
     /// STOP within this distance of the target place, metres (the thesis: 1.0, inclusive).
     pub stop_radius: f32,
     /// Force navigation to the best place after this many steps.
@@ -74,7 +80,7 @@ pub struct ExploreOptions {
 impl Default for ExploreOptions {
     fn default() -> Self {
         Self {
-            threshold: 0.40,
+            threshold: None,
             stop_radius: 1.0,
             force_after: 400,
             look_around: 12,
@@ -88,6 +94,9 @@ impl Default for ExploreOptions {
     }
 }
 
+/// IMPRINT's navigate threshold (for BLIP-2's unprojected features; mapping-methods.md §5.4).
+pub const IMPRINT_THRESHOLD: f32 = 0.40;
+
 /// Images for a category in a scene (the run's retrieval source).
 pub type Retriever = Arc<dyn Fn(&Simulator, &str, usize) -> Result<Vec<Rgb8>, String> + Send + Sync>;
 
@@ -98,6 +107,9 @@ pub struct PolicyTiming {
     pub encode_s: f64,
     /// Map updates.
     pub map_s: f64,
+    /// Of which the goal map (value map or IMPRINT grid).
+    #[serde(default)]
+    pub goal_map_s: f64,
     /// Target choice and planning.
     pub plan_s: f64,
 }
@@ -120,6 +132,7 @@ pub struct ExplorePolicy {
     navigating: bool,
     follower: GreedyFollower,
     plan: Option<(GridSpace, u32)>,
+    trail: Vec<(f32, f32)>,
     /// Time per part in the current episode.
     pub timing: PolicyTiming,
     /// Why the last episode could not set up its query, if it could not.
@@ -146,6 +159,7 @@ impl ExplorePolicy {
             navigating: false,
             follower: GreedyFollower::new(0.3, 0.25, 30.0),
             plan: None,
+            trail: Vec::new(),
             timing: PolicyTiming::default(),
             setup_error: None,
         }
@@ -179,17 +193,23 @@ impl ExplorePolicy {
     /// The best place to go and its score.
     fn best_place(&self) -> Option<((f32, f32), f32)> {
         match self.kind {
-            ExploreKind::Imprint => self.grid.as_ref()?.top_k(1).first().map(|t| (t.1, t.2)),
+            ExploreKind::Imprint | ExploreKind::Random => self.grid.as_ref()?.top_k(1).first().map(|t| (t.1, t.2)),
             ExploreKind::Frontier => self.value.as_ref()?.top_k(1).first().map(|t| (t.1, t.2)),
-            ExploreKind::Random => None,
         }
     }
 
-    fn frontier_score(&self, xy: (f32, f32)) -> f32 {
+    fn frontier_scores(&self, fs: &[modnav_map::interface::Frontier]) -> Vec<f32> {
+        let xy: Vec<(f32, f32)> = fs.iter().map(|f| f.xy).collect();
         match self.kind {
-            ExploreKind::Imprint => self.grid.as_ref().and_then(|g| g.score_near(xy.0, xy.1, 0.0)).unwrap_or(0.0),
-            ExploreKind::Frontier => self.value.as_ref().and_then(|v| v.score_near(xy.0, xy.1, 0.5)).unwrap_or(0.0),
-            ExploreKind::Random => 0.0,
+            ExploreKind::Imprint => match &self.grid {
+                Some(g) => g.score_places(&xy).into_iter().map(|v| v.unwrap_or(0.0)).collect(),
+                None => vec![0.0; xy.len()],
+            },
+            ExploreKind::Frontier => xy
+                .iter()
+                .map(|p| self.value.as_ref().and_then(|v| v.score_near(p.0, p.1, 0.5)).unwrap_or(0.0))
+                .collect(),
+            ExploreKind::Random => vec![0.0; xy.len()],
         }
     }
 
@@ -199,15 +219,11 @@ impl ExplorePolicy {
         let nav = om.navigable();
         let spec = nav.spec;
         let (ca, cg) = (spec.cell_of(agent.0, agent.1)?, spec.cell_of(goal.0, goal.1)?);
-        // Window: explored cells, agent and goal, plus a 1 m margin.
+        // Window: every cell the map changed, agent and goal, plus a 1 m margin.
         let (mut lo, mut hi) = ((ca.ix.min(cg.ix), ca.iy.min(cg.iy)), (ca.ix.max(cg.ix), ca.iy.max(cg.iy)));
-        let ex = om.explored();
-        for (i, &e) in ex.data.iter().enumerate() {
-            if e {
-                let c = spec.cell_at(i);
-                lo = (lo.0.min(c.ix), lo.1.min(c.iy));
-                hi = (hi.0.max(c.ix), hi.1.max(c.iy));
-            }
+        if let Some((a, b)) = om.extent() {
+            lo = (lo.0.min(a.ix), lo.1.min(a.iy));
+            hi = (hi.0.max(b.ix), hi.1.max(b.iy));
         }
         let m = (1.0 / spec.cell_m).ceil() as i32;
         let (x0, y0) = ((lo.0 - m).max(0), (lo.1 - m).max(0));
@@ -247,28 +263,39 @@ impl ExplorePolicy {
         if let Some(q) = self.query_cache.get(&key) {
             return Ok(q.clone());
         }
-        let needs_text = matches!(self.opts.query_mode, QueryMode::Text | QueryMode::Both)
-            || self.opts.reduction == Reduction::Hybrid;
-        let text = if needs_text {
-            Some(self.encoder.embed_text(&[spec.category.as_str()]).map_err(|e| e.to_string())?.remove(0))
-        } else {
-            None
-        };
-        let images = if matches!(self.opts.query_mode, QueryMode::Image | QueryMode::Both)
-            || self.opts.reduction == Reduction::Hybrid
-        {
-            let imgs = (self.retrieve)(sim, &spec.category, self.opts.images)?;
-            if imgs.is_empty() {
-                return Err(format!("no images retrieved for `{}`", spec.category));
-            }
-            self.encoder.embed_images(&imgs).map_err(|e| e.to_string())?
-        } else {
-            Vec::new()
-        };
-        let q = Query { text, images, mode: self.opts.query_mode, reduction: self.opts.reduction };
+        let q = build_query(self.encoder.as_ref(), &self.retrieve, &self.opts, spec, sim)?;
         self.query_cache.insert(key, q.clone());
         Ok(q)
     }
+}
+
+/// The query of an episode: its category's text and/or retrieved images embedded with `encoder`,
+/// as `opts.query_mode` and `opts.reduction` need.
+pub fn build_query(
+    encoder: &dyn Encoder,
+    retrieve: &Retriever,
+    opts: &ExploreOptions,
+    spec: &EpisodeSpec,
+    sim: &Simulator,
+) -> Result<Query, String> {
+    let needs_text =
+        matches!(opts.query_mode, QueryMode::Text | QueryMode::Both) || opts.reduction == Reduction::Hybrid;
+    let text = if needs_text {
+        Some(encoder.embed_text(&[spec.category.as_str()]).map_err(|e| e.to_string())?.remove(0))
+    } else {
+        None
+    };
+    let images = if matches!(opts.query_mode, QueryMode::Image | QueryMode::Both) || opts.reduction == Reduction::Hybrid
+    {
+        let imgs = retrieve(sim, &spec.category, opts.images)?;
+        if imgs.is_empty() {
+            return Err(format!("no images retrieved for `{}`", spec.category));
+        }
+        encoder.embed_images(&imgs).map_err(|e| e.to_string())?
+    } else {
+        Vec::new()
+    };
+    Ok(Query { text, images, mode: opts.query_mode, reduction: opts.reduction })
 }
 
 impl Policy for ExplorePolicy {
@@ -292,6 +319,44 @@ impl Policy for ExplorePolicy {
         self.timing
     }
 
+    fn episode_image(&self, spec: &EpisodeSpec) -> Option<Rgb8> {
+        let om = self.obstacle.as_ref()?;
+        let (lo, hi) = om.extent()?;
+        let gspec = om.config().grid;
+        let mut canvas = modnav_map::viz::Canvas::with_crop(gspec, lo, hi);
+        let (obs, nav, ex) = (om.obstacles(), om.navigable(), om.explored());
+        canvas.paint(|c| {
+            if obs.get(c) == Some(true) {
+                Some([20, 20, 20])
+            } else if nav.get(c) == Some(false) {
+                Some([110, 110, 110])
+            } else if ex.get(c) == Some(true) {
+                Some([190, 220, 250])
+            } else {
+                None
+            }
+        });
+        canvas.path(&self.trail, [30, 130, 30]);
+        if let Some(g) = &self.grid {
+            for (_, xy, _) in g.top_k(3) {
+                canvas.dot(xy, [245, 130, 48]);
+            }
+        }
+        for p in &spec.goal_positions {
+            canvas.dot(self.map_xy(*p), [220, 20, 20]);
+        }
+        if let Some((t, _)) = self.target() {
+            canvas.dot(t, [200, 0, 200]);
+        }
+        Some(canvas.finish())
+    }
+
+    fn map_bytes(&self) -> Option<usize> {
+        let v = self.value.as_ref().map(|m| m.get_map().bytes).unwrap_or(0);
+        let g = self.grid.as_ref().map(|m| m.get_map().bytes).unwrap_or(0);
+        Some(v + g)
+    }
+
     fn reset(&mut self, spec: &EpisodeSpec, sim: &Simulator, rng: Rng) {
         self.start = Pose::from_yaw(spec.start_position, modnav_core::frame::yaw_of(spec.start_rotation));
         let c = &sim.config;
@@ -307,19 +372,20 @@ impl Policy for ExplorePolicy {
             v.grid = fine;
             ValueMap::new(v)
         });
-        self.grid = (self.kind == ExploreKind::Imprint)
+        self.grid = matches!(self.kind, ExploreKind::Imprint | ExploreKind::Random)
             .then(|| EmbeddingGridMap::new(EmbeddingGridConfig::with_cell(sensor, self.opts.cell_m)));
         self.rng = rng;
         self.steps = 0;
         self.target = None;
         self.navigating = false;
         self.plan = None;
+        self.trail.clear();
         self.follower = GreedyFollower::new(0.3, c.forward_step, c.turn_angle_deg);
         self.follower.escape_on_error = true;
         self.timing = PolicyTiming::default();
         self.setup_error = None;
         self.query = None;
-        if self.kind != ExploreKind::Random {
+        {
             match self.setup_query(spec, sim) {
                 Ok(q) => {
                     if let Some(g) = &mut self.grid {
@@ -340,20 +406,18 @@ impl Policy for ExplorePolicy {
             return Action::Stop;
         }
         let (Some(rgb), Some(depth)) = (&obs.rgb, &obs.depth) else { return Action::Stop };
+        let here = self.map_xy(obs.state.position);
+        self.trail.push(here);
         let cam = MapPose::from_world(&obs.camera, &self.start);
         let pose = CameraPose { x: cam.x, y: cam.y, z: cam.z, yaw: cam.yaw, pitch: obs.state.tilt };
-        // Encode (not for the random baseline, which uses no appearance).
         let t0 = Instant::now();
-        let emb = if self.kind == ExploreKind::Random {
-            None
-        } else {
-            self.encoder.embed_images(std::slice::from_ref(rgb)).ok().map(|mut v| v.remove(0))
-        };
+        let emb = self.encoder.embed_images(std::slice::from_ref(rgb)).ok().map(|mut v| v.remove(0));
         self.timing.encode_s += t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         if let Some(om) = &mut self.obstacle {
             let _ = om.update_map(rgb, depth, &pose, &Payload::None);
         }
+        let tg = Instant::now();
         if let (Some(vm), Some(e), Some(q)) = (&mut self.value, &emb, &self.query) {
             let s = modnav_map::embedding::score(q, e);
             let _ = vm.update_map(rgb, depth, &pose, &Payload::Score(s));
@@ -361,6 +425,7 @@ impl Policy for ExplorePolicy {
         if let (Some(g), Some(e)) = (&mut self.grid, &emb) {
             let _ = g.update_map(rgb, depth, &pose, &Payload::Global(e));
         }
+        self.timing.goal_map_s += tg.elapsed().as_secs_f64();
         self.timing.map_s += t1.elapsed().as_secs_f64();
         if self.steps <= self.opts.look_around {
             return Action::TurnLeft;
@@ -378,8 +443,8 @@ impl ExplorePolicy {
         let frontiers = self.obstacle.as_ref().map(|o| o.frontiers()).unwrap_or_default();
         // Navigate to the best place when it is good enough, late, or nothing is left to explore.
         let best = self.best_place();
-        let go = best
-            .filter(|(_, s)| *s >= self.opts.threshold || self.steps >= self.opts.force_after || frontiers.is_empty());
+        let threshold = self.opts.threshold.or(self.encoder.navigate_threshold()).unwrap_or(IMPRINT_THRESHOLD);
+        let go = best.filter(|(_, s)| *s >= threshold || self.steps >= self.opts.force_after || frontiers.is_empty());
         if let Some((xy, _)) = go {
             if self.target != Some(xy) || !self.navigating {
                 self.plan = None;
@@ -408,7 +473,8 @@ impl ExplorePolicy {
                 _ if self.kind == ExploreKind::Random => Some(frontiers[self.rng.below(frontiers.len())].xy),
                 _ => frontiers
                     .iter()
-                    .map(|f| (f.xy, self.frontier_score(f.xy)))
+                    .zip(self.frontier_scores(&frontiers))
+                    .map(|(f, s)| (f.xy, s))
                     .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0 .0.total_cmp(&a.0 .0)))
                     .map(|(xy, _)| xy),
             };
@@ -429,6 +495,10 @@ impl ExplorePolicy {
         }
         let Some((space, _)) = &self.plan else { return Action::TurnLeft };
         match self.follower.next_action(space, obs.state.position, obs.state.rotation) {
+            Some(Action::Stop) | None if self.navigating => {
+                // As close to the goal place as the agent's own map lets it get.
+                Action::Stop
+            }
             Some(Action::Stop) | None => {
                 // Reached (or cannot reach) a frontier: look around and pick another one.
                 self.target = None;

@@ -4,13 +4,17 @@
 //!   greedy geodesic follower on the true navmesh to the nearest view point).
 //! * [`runner`] — [`runner::run`]: episodes in parallel (one simulator per worker), per-episode
 //!   results appended to `results.jsonl`, `--resume`, `--shard i/n`, errors recorded, not dropped.
+//! * [`explore`] — the map-based policies (`frontier`, `random`, `imprint`); [`static_map`] —
+//!   `imprint-static` (map the whole scene, then predict).
 //! * [`report`] — `summary.json`, `summary.csv` and a Markdown table with per-category rows and
 //!   95 % confidence intervals; [`report::merge`] combines shard outputs.
 
+pub mod demo;
 pub mod explore;
 pub mod policy;
 pub mod report;
 pub mod runner;
+pub mod static_map;
 
 pub use policy::{OraclePolicy, Policy, PolicyKind};
 pub use report::{summarize, Summary};

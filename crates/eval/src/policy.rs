@@ -22,6 +22,22 @@ pub trait Policy: Send {
     fn timing(&self) -> crate::explore::PolicyTiming {
         Default::default()
     }
+    /// A top-down picture of the episode so far (map, trajectory, goals, predictions), if the
+    /// policy keeps a map.
+    fn episode_image(&self, _spec: &EpisodeSpec) -> Option<modnav_core::Rgb8> {
+        None
+    }
+    /// Bytes the policy's goal map (value map or IMPRINT grid) holds now (`None` without one).
+    fn map_bytes(&self) -> Option<usize> {
+        None
+    }
+    /// Called before each episode's reset with the worker's simulator (e.g. to map the scene).
+    fn prepare(&mut self, _sim: &mut Simulator) {}
+    /// A static policy's ranked predictions (world positions, scores): the episode takes no step
+    /// and is scored by the static metrics instead.
+    fn static_predictions(&self) -> Option<Vec<(glam::Vec3, f32)>> {
+        None
+    }
 }
 
 /// The policies `modnav eval --agent` knows.
@@ -36,16 +52,23 @@ pub enum PolicyKind {
     Random,
     /// IMPRINT: frontiers and goals from the similarity grid.
     Imprint,
+    /// IMPRINT static: map the whole scene, then predict the top-k cells.
+    ImprintStatic,
 }
 
 impl PolicyKind {
-    /// The name results carry (`oracle`, `frontier`, `random`, `imprint`).
+    /// Every policy, in table order.
+    pub const ALL: [PolicyKind; 5] =
+        [PolicyKind::Oracle, PolicyKind::Frontier, PolicyKind::Random, PolicyKind::Imprint, PolicyKind::ImprintStatic];
+
+    /// The name results carry (`oracle`, `frontier`, `random`, `imprint`, `imprint-static`).
     pub fn name(self) -> &'static str {
         match self {
             PolicyKind::Oracle => "oracle",
             PolicyKind::Frontier => "frontier",
             PolicyKind::Random => "random",
             PolicyKind::Imprint => "imprint",
+            PolicyKind::ImprintStatic => "imprint-static",
         }
     }
 }
@@ -58,7 +81,10 @@ impl std::str::FromStr for PolicyKind {
             "frontier" => Ok(PolicyKind::Frontier),
             "random" => Ok(PolicyKind::Random),
             "imprint" => Ok(PolicyKind::Imprint),
-            other => Err(format!("unknown agent `{other}` (expected: oracle, frontier, random, imprint)")),
+            "imprint-static" => Ok(PolicyKind::ImprintStatic),
+            other => {
+                Err(format!("unknown agent `{other}` (expected: oracle, frontier, random, imprint, imprint-static)"))
+            }
         }
     }
 }

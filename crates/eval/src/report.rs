@@ -76,10 +76,11 @@ impl Stats {
         let ok: Vec<&&EpisodeResult> = rs.iter().filter(|r| r.error.is_none()).collect();
         let col = |f: &dyn Fn(&EpisodeResult) -> Option<f64>| ok.iter().filter_map(|r| f(r)).collect::<Vec<f64>>();
         let k = ok.iter().filter(|r| r.success == Some(true)).count();
+        let judged = ok.iter().filter(|r| r.success.is_some()).count();
         Stats {
             episodes: ok.len(),
             errors: rs.len() - ok.len(),
-            success: MeanCi::wilson(k, ok.len()),
+            success: MeanCi::wilson(k, judged),
             spl: MeanCi::normal(&col(&|r| r.spl)),
             soft_spl: MeanCi::normal(&col(&|r| r.soft_spl)),
             distance_to_goal: MeanCi::normal(&col(&|r| r.distance_to_goal)),
@@ -103,8 +104,35 @@ pub struct StepTimes {
     pub map_ms: f64,
     /// Of which target choice and planning, ms/step.
     pub plan_ms: f64,
+    /// Of the map updates, the goal map's (value map or IMPRINT grid), ms/step.
+    pub goal_map_ms: f64,
     /// Σ episode wall time, seconds.
     pub wall_s: f64,
+}
+
+/// Success and SPL of the same trajectories at another success distance (the thesis' Table 7.6).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AtDistance {
+    /// Success distance, metres.
+    pub distance: f32,
+    /// Success rate: STOP called with DistanceToGoal `<` distance (habitat-lab's rule).
+    pub success: MeanCi,
+    /// SPL at that distance.
+    pub spl: MeanCi,
+}
+
+/// The success distances of [`Summary::at_distances`], metres.
+pub const AT_DISTANCES: [f32; 4] = [0.1, 0.3, 0.5, 1.0];
+
+/// One row of the static table (the thesis' Table 7.2): top-k predictions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StaticRow {
+    /// Predictions considered.
+    pub k: usize,
+    /// `(threshold m, SR)`.
+    pub success: Vec<(f32, MeanCi)>,
+    /// Distance from the nearest prediction to the nearest goal, metres.
+    pub dtg: MeanCi,
 }
 
 /// The summary of a run.
@@ -120,6 +148,66 @@ pub struct Summary {
     pub time: StepTimes,
     /// Error reasons by episode key.
     pub errors: BTreeMap<String, String>,
+    /// Dynamic episodes: SR and SPL at 0.1, 0.3, 0.5 and 1.0 m (empty without such episodes).
+    pub at_distances: Vec<AtDistance>,
+    /// Static episodes: SR@{1,2,3} m and DTG for k ∈ {1,3,5} (empty without such episodes).
+    pub static_table: Vec<StaticRow>,
+    /// Mean bytes the policy's maps held at the end of an episode (map policies).
+    pub map_bytes: MeanCi,
+    /// Peak resident memory of the process that ran the episodes, MiB (when it could be read).
+    pub peak_rss_mib: Option<f64>,
+}
+
+/// SR/SPL at each of `distances` from final DistanceToGoal, STOP and path length.
+pub fn at_distances(results: &[EpisodeResult], distances: &[f32]) -> Vec<AtDistance> {
+    let dynamic: Vec<&EpisodeResult> =
+        results.iter().filter(|r| r.error.is_none() && r.static_eval.is_none() && r.stop_called.is_some()).collect();
+    if dynamic.is_empty() {
+        return Vec::new();
+    }
+    distances
+        .iter()
+        .map(|&t| {
+            let ok =
+                |r: &EpisodeResult| r.stop_called == Some(true) && r.distance_to_goal.is_some_and(|d| d < t as f64);
+            let k = dynamic.iter().filter(|r| ok(r)).count();
+            let spl: Vec<f64> = dynamic
+                .iter()
+                .map(|r| match (ok(r), r.d0) {
+                    (true, Some(d0)) if d0 > 0.0 => d0 / d0.max(r.path_length),
+                    (true, Some(_)) => 1.0,
+                    _ => 0.0,
+                })
+                .collect();
+            AtDistance { distance: t, success: MeanCi::wilson(k, dynamic.len()), spl: MeanCi::normal(&spl) }
+        })
+        .collect()
+}
+
+/// The static table over the episodes that carry static metrics.
+pub fn static_table(results: &[EpisodeResult]) -> Vec<StaticRow> {
+    let st: Vec<&crate::runner::StaticEval> =
+        results.iter().filter(|r| r.error.is_none()).filter_map(|r| r.static_eval.as_ref()).collect();
+    if st.is_empty() {
+        return Vec::new();
+    }
+    crate::runner::STATIC_KS
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            let rows: Vec<&crate::runner::StaticTop> = st.iter().filter_map(|s| s.top.get(i)).collect();
+            let success = crate::runner::STATIC_THRESHOLDS
+                .iter()
+                .enumerate()
+                .map(|(j, &t)| {
+                    let n = rows.iter().filter(|r| r.success.get(j).is_some_and(|s| s.1)).count();
+                    (t, MeanCi::wilson(n, rows.len()))
+                })
+                .collect();
+            let dtg: Vec<f64> = rows.iter().filter_map(|r| r.dtg).collect();
+            StaticRow { k, success, dtg: MeanCi::normal(&dtg) }
+        })
+        .collect()
 }
 
 /// Summarises results.
@@ -141,6 +229,7 @@ pub fn summarize(results: &[EpisodeResult]) -> Summary {
         encode_ms: per(results.iter().map(|r| r.timing.encode_s).sum()),
         map_ms: per(results.iter().map(|r| r.timing.map_s).sum()),
         plan_ms: per(results.iter().map(|r| r.timing.plan_s).sum()),
+        goal_map_ms: per(results.iter().map(|r| r.timing.goal_map_s).sum()),
         wall_s: results.iter().map(|r| r.wall_time_s).sum(),
     };
     Summary {
@@ -149,7 +238,25 @@ pub fn summarize(results: &[EpisodeResult]) -> Summary {
         categories: by_cat.iter().map(|(k, v)| (k.clone(), Stats::of(v))).collect(),
         time,
         errors: results.iter().filter_map(|r| r.error.clone().map(|e| (r.key.clone(), e))).collect(),
+        at_distances: at_distances(results, &AT_DISTANCES),
+        static_table: static_table(results),
+        map_bytes: MeanCi::normal(
+            &results
+                .iter()
+                .filter(|r| r.error.is_none())
+                .filter_map(|r| r.map_bytes.map(|b| b as f64))
+                .collect::<Vec<_>>(),
+        ),
+        peak_rss_mib: None,
     }
+}
+
+/// This process's peak resident memory (`VmHWM`), MiB; `None` where `/proc` has no answer.
+pub fn peak_rss_mib() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
 }
 
 fn pct(m: &MeanCi) -> String {
@@ -193,6 +300,45 @@ pub fn markdown(s: &Summary) -> String {
         "\nPer step: simulator {:.2} ms, policy {:.2} ms (encode {:.2}, map {:.2}, plan {:.2}) ({} steps, {:.1} s of episode wall time).",
         s.time.sim_ms, s.time.policy_ms, s.time.encode_ms, s.time.map_ms, s.time.plan_ms, s.time.steps, s.time.wall_s
     );
+    if !s.map_bytes.mean.is_nan() || s.peak_rss_mib.is_some() {
+        let map =
+            if s.map_bytes.mean.is_nan() { "–".into() } else { format!("{:.3} MiB", s.map_bytes.mean / 1048576.0) };
+        let rss = s.peak_rss_mib.map(|m| format!("{m:.0} MiB")).unwrap_or_else(|| "–".into());
+        let _ = writeln!(
+            out,
+            "Goal map: {:.3} ms/step, {map} at the end of an episode (mean); process peak memory {rss}.",
+            s.time.goal_map_ms
+        );
+    }
+    if !s.at_distances.is_empty() {
+        let _ = writeln!(
+            out,
+            "
+| success distance | SR % [95% CI] | SPL % [95% CI] |
+|---:|---:|---:|"
+        );
+        for a in &s.at_distances {
+            let _ = writeln!(out, "| {:.1} m | {} | {} |", a.distance, pct(&a.success), pct(&a.spl));
+        }
+    }
+    if !s.static_table.is_empty() {
+        let _ = write!(
+            out,
+            "
+| top-k |"
+        );
+        for (t, _) in &s.static_table[0].success {
+            let _ = write!(out, " SR@{t:.0} m % |");
+        }
+        let _ = writeln!(out, " DTG m |\n|---:|{}---:|", "---:|".repeat(s.static_table[0].success.len()));
+        for r in &s.static_table {
+            let _ = write!(out, "| {} |", r.k);
+            for (_, m) in &r.success {
+                let _ = write!(out, " {} |", pct(m));
+            }
+            let _ = writeln!(out, " {} |", num(&r.dtg));
+        }
+    }
     out
 }
 
@@ -287,6 +433,37 @@ mod tests {
         let all = MeanCi::wilson(10, 10);
         assert_eq!(all.hi, 1.0);
         assert!(all.lo > 0.69 && all.lo < 0.73);
+    }
+
+    #[test]
+    fn success_and_spl_at_other_distances_by_hand() {
+        let r = |dtg: f64, stop: bool, d0: f64, path: f64| EpisodeResult {
+            key: format!("{dtg}{stop}"),
+            episode_id: "0".into(),
+            scene_id: "s".into(),
+            category: "c".into(),
+            policy: "p".into(),
+            success: Some(false),
+            spl: Some(0.0),
+            soft_spl: Some(0.0),
+            distance_to_goal: Some(dtg),
+            d0: Some(d0),
+            steps: 10,
+            path_length: path,
+            collisions: 0,
+            wall_time_s: 0.0,
+            timing: Default::default(),
+            error: None,
+            map_bytes: None,
+            stop_called: Some(stop),
+            static_eval: None,
+        };
+        // Stopped at 0.2 m (d0 4, path 5), at 0.7 m (d0 3, path 3), not stopped at 0.05 m.
+        let rs = [r(0.2, true, 4.0, 5.0), r(0.7, true, 3.0, 3.0), r(0.05, false, 2.0, 2.0)];
+        let a = at_distances(&rs, &[0.1, 0.3, 1.0]);
+        assert_eq!(a.iter().map(|x| x.success.mean).collect::<Vec<_>>(), vec![0.0, 1.0 / 3.0, 2.0 / 3.0]);
+        assert!((a[1].spl.mean - 0.8 / 3.0).abs() < 1e-12);
+        assert!((a[2].spl.mean - 1.8 / 3.0).abs() < 1e-12);
     }
 
     #[test]

@@ -92,6 +92,12 @@ pub struct RunOptions {
     /// Query image source of the exploration policies.
     #[serde(default = "catalog")]
     pub retrieval: RetrievalChoice,
+    /// How `imprint-static` covers a scene.
+    #[serde(default)]
+    pub coverage: crate::static_map::CoverageOptions,
+    /// Write a top-down picture per episode to `episodes/<key>.png` (map policies).
+    #[serde(default)]
+    pub episode_images: bool,
 }
 
 fn appearance() -> EncoderChoice {
@@ -123,6 +129,8 @@ impl RunOptions {
             explore: Default::default(),
             encoder: EncoderChoice::Appearance,
             retrieval: RetrievalChoice::Catalog,
+            coverage: Default::default(),
+            episode_images: false,
         }
     }
 
@@ -148,6 +156,9 @@ pub struct Timing {
     /// Of which target choice and planning.
     #[serde(default)]
     pub plan_s: f64,
+    /// Of the map updates, the goal map's (value map or IMPRINT grid).
+    #[serde(default)]
+    pub goal_map_s: f64,
 }
 
 /// The encoder of the exploration policies.
@@ -205,7 +216,41 @@ pub struct EpisodeResult {
     pub timing: Timing,
     /// Why the episode could not run.
     pub error: Option<String>,
+    /// Bytes the policy's goal map (value map or IMPRINT grid) held at the end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map_bytes: Option<u64>,
+    /// Whether the agent called STOP (for success at other thresholds).
+    #[serde(default)]
+    pub stop_called: Option<bool>,
+    /// `imprint-static`: the ranked predictions and SR@{1,2,3} m / DTG for k ∈ {1,3,5}.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_eval: Option<StaticEval>,
 }
+
+/// A static episode's predictions and metrics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StaticEval {
+    /// Predicted places, best first: `[x, y, z, score]` (world).
+    pub predictions: Vec<[f32; 4]>,
+    /// One row per k.
+    pub top: Vec<StaticTop>,
+}
+
+/// Static metrics for one k.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StaticTop {
+    /// Predictions considered.
+    pub k: usize,
+    /// Distance from the nearest of them to the nearest goal instance (null: none).
+    pub dtg: Option<f64>,
+    /// `(threshold m, success)`.
+    pub success: Vec<(f32, bool)>,
+}
+
+/// The k values of the static table.
+pub const STATIC_KS: [usize; 3] = [1, 3, 5];
+/// The success thresholds of the static table, metres.
+pub const STATIC_THRESHOLDS: [f32; 3] = [1.0, 2.0, 3.0];
 
 impl EpisodeResult {
     fn error(spec_key: String, id: String, scene: String, category: String, policy: &str, why: String) -> Self {
@@ -226,6 +271,9 @@ impl EpisodeResult {
             wall_time_s: 0.0,
             timing: Timing::default(),
             error: Some(why),
+            map_bytes: None,
+            stop_called: None,
+            static_eval: None,
         }
     }
 }
@@ -314,7 +362,7 @@ impl Shared<'_> {
     }
 }
 
-fn make_policy(opts: &RunOptions) -> Result<Box<dyn Policy>, String> {
+fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) -> Result<Box<dyn Policy>, String> {
     use crate::explore::{ExploreKind, ExplorePolicy};
     let kind = match opts.policy {
         PolicyKind::Oracle => {
@@ -327,7 +375,7 @@ fn make_policy(opts: &RunOptions) -> Result<Box<dyn Policy>, String> {
         }
         PolicyKind::Frontier => ExploreKind::Frontier,
         PolicyKind::Random => ExploreKind::Random,
-        PolicyKind::Imprint => ExploreKind::Imprint,
+        PolicyKind::Imprint | PolicyKind::ImprintStatic => ExploreKind::Imprint,
     };
     let encoder: Arc<dyn modnav_embed::Encoder> = match &opts.encoder {
         EncoderChoice::Appearance => Arc::new(modnav_embed::AppearanceEncoder),
@@ -366,6 +414,15 @@ fn make_policy(opts: &RunOptions) -> Result<Box<dyn Policy>, String> {
             })
         }
     };
+    if opts.policy == PolicyKind::ImprintStatic {
+        return Ok(Box::new(crate::static_map::StaticPolicy::new(
+            opts.explore.clone(),
+            opts.coverage,
+            encoder,
+            retrieve,
+            maps.clone(),
+        )));
+    }
     Ok(Box::new(ExplorePolicy::new(kind, opts.explore.clone(), encoder, retrieve)))
 }
 
@@ -404,6 +461,23 @@ fn simulator<'a>(
 }
 
 impl Worker {
+    /// `episodes/<key>.png` when asked for and the policy draws one (best effort: a failure is logged).
+    fn write_image(&self, opts: &RunOptions, spec: &EpisodeSpec) {
+        if !opts.episode_images {
+            return;
+        }
+        let Some(img) = self.policy.episode_image(spec) else { return };
+        let dir = opts.out.join("episodes");
+        let name: String =
+            spec.key.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
+        let png = modnav_map::viz::encode_png(&img);
+        if let Err(e) = std::fs::create_dir_all(&dir).map_err(|e| e.to_string()).and_then(|_| {
+            modnav_dataset::objectnav::write_atomic(&dir.join(format!("{name}.png")), &png).map_err(|e| e.to_string())
+        }) {
+            tracing::warn!("episode image {}: {e}", spec.key);
+        }
+    }
+
     fn run(&mut self, shared: &Shared<'_>, spec: &EpisodeSpec) -> EpisodeResult {
         let opts = shared.opts;
         let fail = |why: String| {
@@ -424,6 +498,7 @@ impl Worker {
         if !sim.nav.mesh.is_navigable(spec.start_position) {
             return fail(format!("start_position {:?} is not navigable", spec.start_position.to_array()));
         }
+        self.policy.prepare(sim);
         let (mut task, mut obs) = match ObjectNavTask::reset(sim, spec.clone(), opts.metrics, opts.max_steps) {
             Ok(x) => x,
             Err(e) => return fail(e.to_string()),
@@ -431,6 +506,10 @@ impl Worker {
         self.policy.reset(spec, sim, Rng::stream(opts.seed, &spec.key));
         if let Some(why) = self.policy.setup_error() {
             return fail(why);
+        }
+        if let Some(pred) = self.policy.static_predictions() {
+            self.write_image(opts, spec);
+            return static_result(spec, self.policy.as_ref(), &pred, t0);
         }
         let mut timing = Timing::default();
         while !task.is_done() {
@@ -445,7 +524,9 @@ impl Worker {
             timing.sim_s += ts.elapsed().as_secs_f64();
         }
         let pt = self.policy.timing();
-        (timing.encode_s, timing.map_s, timing.plan_s) = (pt.encode_s, pt.map_s, pt.plan_s);
+        (timing.encode_s, timing.map_s, timing.plan_s, timing.goal_map_s) =
+            (pt.encode_s, pt.map_s, pt.plan_s, pt.goal_map_s);
+        self.write_image(opts, spec);
         let m = &task.measures;
         let finite = |v: f32| v.is_finite().then_some(v as f64);
         EpisodeResult {
@@ -465,7 +546,48 @@ impl Worker {
             wall_time_s: t0.elapsed().as_secs_f64(),
             timing,
             error: None,
+            map_bytes: self.policy.map_bytes().map(|b| b as u64),
+            stop_called: Some(m.stop_called),
+            static_eval: None,
         }
+    }
+}
+
+fn static_result(spec: &EpisodeSpec, policy: &dyn Policy, pred: &[(glam::Vec3, f32)], t0: Instant) -> EpisodeResult {
+    let pts: Vec<glam::Vec3> = pred.iter().map(|p| p.0).collect();
+    let rows = modnav_sim::metrics::static_metrics(&pts, &spec.goal_positions, &STATIC_KS, &STATIC_THRESHOLDS);
+    let top: Vec<StaticTop> = rows
+        .into_iter()
+        .map(|r| StaticTop { k: r.k, dtg: r.dtg.is_finite().then_some(r.dtg as f64), success: r.success })
+        .collect();
+    let pt = policy.timing();
+    let first = &top[0];
+    EpisodeResult {
+        key: spec.key.clone(),
+        episode_id: spec.episode_id.clone(),
+        scene_id: spec.scene_id.clone(),
+        category: spec.category.clone(),
+        policy: policy.name().to_string(),
+        // The headline figures of a static episode: top-1 within 1 m, and its DTG.
+        success: Some(first.success[0].1),
+        spl: None,
+        soft_spl: None,
+        distance_to_goal: first.dtg,
+        d0: None,
+        steps: 0,
+        path_length: 0.0,
+        collisions: 0,
+        wall_time_s: t0.elapsed().as_secs_f64(),
+        timing: Timing {
+            encode_s: pt.encode_s,
+            map_s: pt.map_s,
+            policy_s: pt.encode_s + pt.map_s,
+            ..Default::default()
+        },
+        error: None,
+        map_bytes: policy.map_bytes().map(|b| b as u64),
+        stop_called: None,
+        static_eval: Some(StaticEval { predictions: pred.iter().map(|(p, s)| [p.x, p.y, p.z, *s]).collect(), top }),
     }
 }
 
@@ -552,7 +674,8 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     });
 
     // Built once here so that a bad encoder or model fails the run before any episode.
-    let probe = make_policy(opts).map_err(EvalError::Other)?;
+    let maps = Arc::new(crate::static_map::SceneMapCache::default());
+    let probe = make_policy(opts, &maps).map_err(EvalError::Other)?;
     let render = match opts.sensors {
         SensorChoice::None => false,
         SensorChoice::Gpu => true,
@@ -571,7 +694,11 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     let write_err: Mutex<Option<EvalError>> = Mutex::new(None);
     pool.install(|| {
         todo.par_iter().with_max_len(1).for_each_init(
-            || Worker { policy: make_policy(opts).expect("built once before the workers"), renderer: None, sim: None },
+            || Worker {
+                policy: make_policy(opts, &maps).expect("built once before the workers"),
+                renderer: None,
+                sim: None,
+            },
             |w, item| {
                 let r = match item {
                     Ok(spec) => w.run(&shared, spec),
@@ -597,7 +724,8 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     all.sort_by(|a, b| a.key.cmp(&b.key));
     all.dedup_by(|a, b| a.key == b.key);
     report::write_results(&results_path, &all)?;
-    let summary = summarize(&all);
+    let mut summary = summarize(&all);
+    summary.peak_rss_mib = report::peak_rss_mib();
     report::write_reports(&opts.out, &summary)?;
     Ok(summary)
 }

@@ -36,6 +36,7 @@ fn exploration_policies_run_and_are_reproducible() {
         o.metrics.success_distance = 1.0;
         o.explore.images = 3;
         o.explore.map_size_m = 20.0;
+        o.episode_images = true;
         o
     };
     for (p, name) in
@@ -49,10 +50,34 @@ fn exploration_policies_run_and_are_reproducible() {
             assert_eq!(r.policy, name);
             assert!(r.spl.unwrap().is_finite() && r.soft_spl.unwrap().is_finite(), "{r:?}");
             assert!(r.steps >= 1 && r.steps <= 30);
-            if name != "random" {
-                assert!(r.timing.encode_s > 0.0 && r.timing.map_s > 0.0, "time breakdown recorded: {:?}", r.timing);
-            }
+            assert!(r.timing.encode_s > 0.0 && r.timing.map_s > 0.0, "time breakdown recorded: {:?}", r.timing);
+            assert!(r.stop_called.is_some() && r.map_bytes.is_some_and(|b| b > 0));
         }
+        assert_eq!(s.at_distances.len(), 4);
+        let png = std::fs::read_dir(root.join(name).join("episodes")).unwrap().count();
+        assert_eq!(png, 2, "one picture per episode");
+    }
+    // Static: the scene is mapped once; every episode gets 5 ranked predictions and the table.
+    let s = run(&opts(PolicyKind::ImprintStatic, "static"), &|_| {}).unwrap();
+    assert_eq!(s.overall.errors, 0, "{:?}", s.errors);
+    assert_eq!(s.static_table.iter().map(|r| r.k).collect::<Vec<_>>(), vec![1, 3, 5]);
+    for r in read_results(&root.join("static/results.jsonl"), false).unwrap() {
+        let st = r.static_eval.expect("static metrics");
+        assert_eq!(st.predictions.len(), 5);
+        assert!(st.predictions.windows(2).all(|w| w[0][3] >= w[1][3]), "ranked by score");
+        // DTG by hand from the recorded predictions: min over the top-k of the nearest goal.
+        let ds = modnav_dataset::ObjectNavDataset::load(&root.join("ds/val.json.gz")).unwrap();
+        let ep = ds.episodes().into_iter().find(|e| e.key() == r.key).unwrap();
+        let spec = modnav_sim::EpisodeSpec::from_objectnav(&ep).unwrap();
+        for row in &st.top {
+            let d = st.predictions[..row.k]
+                .iter()
+                .flat_map(|p| spec.goal_positions.iter().map(move |g| (p[0] - g.x).hypot(p[2] - g.z)))
+                .fold(f32::INFINITY, f32::min);
+            assert!((row.dtg.unwrap() as f32 - d).abs() < 1e-4);
+            assert_eq!(row.success[0], (1.0, d <= 1.0));
+        }
+        assert_eq!(r.steps, 0);
     }
     // Same seed, same results.
     run(&opts(PolicyKind::Imprint, "imprint2"), &|_| {}).unwrap();

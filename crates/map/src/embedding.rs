@@ -189,23 +189,55 @@ impl EmbeddingGridMap {
 
     /// The lattice cells strictly inside this frame's closed field-of-view region.
     pub fn fov_cells(&self, geo: &FrameGeometry) -> Vec<Cell> {
-        let fine = self.cfg.fine;
+        let full = self.cfg.fine;
+        let k = geo.sensor.intrinsics;
+        let (x, y, yaw) = (geo.pose.x, geo.pose.y, geo.pose.yaw);
+        // The floor in front of each column, out to its farthest depth (the newly revealed area).
+        let rays: Vec<(f32, f32)> = (0..k.width)
+            .filter_map(|u| {
+                let d = geo.column_max_depth[u as usize];
+                (d > 0.0).then(|| {
+                    let a = geo.column_angle(u);
+                    (yaw + a, d / a.cos())
+                })
+            })
+            .collect();
+        // Work on the window holding every point and ray, with a margin wider than the closing
+        // (outside it nothing is set, so the closing there is the whole grid's).
+        let (mut lo, mut hi) = ((x, y), (x, y));
+        let mut grow = |px: f32, py: f32| {
+            lo = (lo.0.min(px), lo.1.min(py));
+            hi = (hi.0.max(px), hi.1.max(py));
+        };
+        for p in &geo.points {
+            grow(p.p.x, p.p.y);
+        }
+        for (a, r) in &rays {
+            grow(x + r * a.cos(), y + r * a.sin());
+        }
+        let m = 2 * self.cfg.closing as i32 + 2;
+        let cell_index = |v: f32, o: i32| (v / full.cell_m).floor() as i32 + o;
+        let (x0, y0) = ((cell_index(lo.0, full.origin_x) - m).max(0), (cell_index(lo.1, full.origin_y) - m).max(0));
+        let x1 = (cell_index(hi.0, full.origin_x) + m).min(full.width as i32 - 1);
+        let y1 = (cell_index(hi.1, full.origin_y) + m).min(full.height as i32 - 1);
+        if x1 < x0 || y1 < y0 || !hi.0.is_finite() || !hi.1.is_finite() {
+            return Vec::new();
+        }
+        let fine = GridSpec {
+            width: (x1 - x0 + 1) as u32,
+            height: (y1 - y0 + 1) as u32,
+            origin_x: full.origin_x - x0,
+            origin_y: full.origin_y - y0,
+            ..full
+        };
         let mut seen = BitGrid::new(fine);
         for p in &geo.points {
             if let Some(c) = fine.cell_of(p.p.x, p.p.y) {
                 seen.set(c, true);
             }
         }
-        // The floor in front of each column, out to its farthest depth (the newly revealed area).
-        let k = geo.sensor.intrinsics;
-        let (x, y, yaw) = (geo.pose.x, geo.pose.y, geo.pose.yaw);
-        for u in 0..k.width {
-            let d = geo.column_max_depth[u as usize];
-            if d <= 0.0 {
-                continue;
-            }
-            let a = geo.column_angle(u);
-            raster::march(&fine, x, y, yaw + a, d / a.cos(), |c| {
+        for (a, r) in rays {
+            raster::march(&fine, x, y, a, r, |c| {
                 seen.set(c, true);
                 true
             });
@@ -347,6 +379,34 @@ impl EmbeddingGridMap {
             vectors.extend(q.images.iter());
         }
         vectors.iter().map(|v| self.cells.iter().map(|(c, e)| (*c, cosine(v, &e.emb))).collect()).collect()
+    }
+
+    /// [`GoalScorer::score_near`] for many places at once (the cells are scored once).
+    pub fn score_places(&self, places: &[(f32, f32)]) -> Vec<Option<f32>> {
+        if self.query.is_none() {
+            return vec![None; places.len()];
+        }
+        let scored: Vec<(Cell, (f32, f32), f32)> =
+            self.scores().into_iter().map(|(c, v)| (c, self.cfg.cells.center(c), v)).collect();
+        places
+            .iter()
+            .map(|&(x, y)| match self.cfg.place_score {
+                PlaceScore::OwnCell => {
+                    let c = self.cfg.cells.cell_of(x, y)?;
+                    scored.iter().find(|t| t.0 == c).map(|t| t.2)
+                }
+                PlaceScore::MeanOfNearest(n) => {
+                    if scored.is_empty() {
+                        return None;
+                    }
+                    let mut d: Vec<(f32, Cell, f32)> =
+                        scored.iter().map(|(c, (cx, cy), v)| ((cx - x).hypot(cy - y), *c, *v)).collect();
+                    d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    let take: Vec<f32> = d.iter().take(n.max(1)).map(|t| t.2).collect();
+                    Some(mean(&take))
+                }
+            })
+            .collect()
     }
 
     /// Per-cell scores for the current query (empty without a query).
@@ -567,28 +627,6 @@ impl GoalScorer for EmbeddingGridMap {
 
     /// Scores a place by [`PlaceScore`] (`radius_m` is unused: the rule fixes the neighbourhood).
     fn score_near(&self, x: f32, y: f32, _radius_m: f32) -> Option<f32> {
-        let q = self.query.as_ref()?;
-        match self.cfg.place_score {
-            PlaceScore::OwnCell => {
-                let c = self.cfg.cells.cell_of(x, y)?;
-                self.cells.get(&c).map(|e| score(q, &e.emb))
-            }
-            PlaceScore::MeanOfNearest(n) => {
-                let mut d: Vec<(f32, Cell, f32)> = self
-                    .cells
-                    .iter()
-                    .map(|(c, e)| {
-                        let (cx, cy) = self.cfg.cells.center(*c);
-                        ((cx - x).hypot(cy - y), *c, score(q, &e.emb))
-                    })
-                    .collect();
-                if d.is_empty() {
-                    return None;
-                }
-                d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                let take: Vec<f32> = d.iter().take(n.max(1)).map(|t| t.2).collect();
-                Some(mean(&take))
-            }
-        }
+        self.score_places(&[(x, y)]).remove(0)
     }
 }

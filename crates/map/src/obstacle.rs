@@ -78,6 +78,17 @@ pub struct ObstacleMap {
     navigable: BitGrid,
     explored: BitGrid,
     trajectory: Vec<(f32, f32)>,
+    extent: Option<(Cell, Cell)>,
+}
+
+fn grow(extent: &mut Option<(Cell, Cell)>, c: Cell, r: i32) {
+    let (lo, hi) = (Cell { ix: c.ix - r, iy: c.iy - r }, Cell { ix: c.ix + r, iy: c.iy + r });
+    *extent = Some(match *extent {
+        None => (lo, hi),
+        Some((a, b)) => {
+            (Cell { ix: a.ix.min(lo.ix), iy: a.iy.min(lo.iy) }, Cell { ix: b.ix.max(hi.ix), iy: b.iy.max(hi.iy) })
+        }
+    });
 }
 
 impl ObstacleMap {
@@ -90,12 +101,19 @@ impl ObstacleMap {
             navigable: BitGrid { spec, data: vec![true; spec.len()] },
             explored: BitGrid::new(spec),
             trajectory: Vec::new(),
+            extent: None,
         }
     }
 
     /// The configuration.
     pub fn config(&self) -> &ObstacleMapConfig {
         &self.cfg
+    }
+
+    /// The bounding box (inclusive, possibly past the grid's edges) of every cell the map has
+    /// changed: outside it every cell is navigable and unexplored. `None` before the first update.
+    pub fn extent(&self) -> Option<(Cell, Cell)> {
+        self.extent
     }
 
     /// Raw obstacle cells.
@@ -126,13 +144,14 @@ impl ObstacleMap {
         let mut newly = 0;
         for i in 0..=n_rays {
             let a = yaw - hfov / 2.0 + hfov * i as f32 / n_rays as f32;
-            let (obstacles, explored) = (&self.obstacles, &mut self.explored);
+            let (obstacles, explored, extent) = (&self.obstacles, &mut self.explored, &mut self.extent);
             raster::march(&spec, x, y, a, range, |c| {
                 if obstacles.get(c) == Some(true) {
                     return false;
                 }
                 if explored.get(c) == Some(false) {
                     explored.set(c, true);
+                    grow(extent, c, 0);
                     newly += 1;
                 }
                 true
@@ -170,6 +189,7 @@ impl Mapper for ObstacleMap {
                         stats.cells_written += 1;
                         // Navigable is the complement of the dilated obstacles: clear the block.
                         raster::stamp(&mut self.navigable, c, k, false);
+                        grow(&mut self.extent, c, ((k | 1) / 2) as i32);
                     }
                 }
                 None => stats.dropped_outside += 1,
@@ -235,7 +255,17 @@ impl FrontierSource for ObstacleMap {
     }
 
     fn frontiers(&self) -> Vec<Frontier> {
-        frontier::frontiers(&self.navigable, &self.explored, self.cfg.pocket_area_m2)
+        // Only the changed window can hold frontiers (a margin of 2 cells keeps the result equal to
+        // the whole-grid computation, see `frontier::frontiers_in`).
+        match self.extent {
+            None => Vec::new(),
+            Some((lo, hi)) => frontier::frontiers_in(
+                &self.navigable,
+                &self.explored,
+                self.cfg.pocket_area_m2,
+                (Cell { ix: lo.ix - 2, iy: lo.iy - 2 }, Cell { ix: hi.ix + 2, iy: hi.iy + 2 }),
+            ),
+        }
     }
 }
 

@@ -116,6 +116,18 @@ fn room_with_a_doorway_has_one_frontier_beyond_the_door_on_its_axis() {
 }
 
 #[test]
+fn frontiers_on_the_changed_window_equal_the_whole_grid_computation() {
+    let s = sensor(160, 120, 79.0, 3.0);
+    let mut m = ObstacleMap::new(ObstacleMapConfig::vlfm_hm3d(s));
+    look_around(&mut m, &s, &room(2.02, Some(1.0)));
+    let (lo, hi) = m.extent().expect("updated");
+    assert!(hi.ix - lo.ix < 200, "the window is the room's, not the 1000-cell grid");
+    let whole = modnav_map::frontier::frontiers(m.navigable(), m.explored(), m.config().pocket_area_m2);
+    assert!(!whole.is_empty());
+    assert_eq!(m.frontiers(), whole);
+}
+
+#[test]
 fn buffer_zone_and_open_space_quirks_behind_fidelity_switches() {
     let s = sensor(160, 120, 79.0, 5.0);
     // Agent 0.1 m from a wall (inside the 0.175 m buffer), looking along it.

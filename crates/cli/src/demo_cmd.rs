@@ -1,0 +1,86 @@
+//! `modnav demo`: the end-to-end demo (library code in `modnav_eval::demo`).
+
+use anyhow::{bail, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use modnav_eval::demo::{run_demo, DemoOptions};
+use modnav_eval::runner::EncoderChoice;
+use std::path::PathBuf;
+
+/// `modnav demo` arguments.
+#[derive(Args)]
+pub struct DemoArgs {
+    /// Output folder (scenes, dataset, runs, tables.md, similarity.png); kept parts are reused.
+    #[arg(long, default_value = "out/demo")]
+    out: PathBuf,
+    /// Encoder: `appearance` (built in), `efficientnet` (installed by the set-up step) or a model.toml.
+    #[arg(long, default_value = "appearance")]
+    encoder: String,
+    /// Worker threads.
+    #[arg(long, default_value_t = 2)]
+    workers: usize,
+    /// About how many episodes per run.
+    #[arg(long, default_value_t = 24)]
+    episodes: usize,
+    /// Sensor resolution WxH.
+    #[arg(long, default_value = "160x120")]
+    resolution: String,
+    /// Step limit per episode.
+    #[arg(long, default_value_t = 500)]
+    max_steps: u32,
+}
+
+/// Runs the demo and prints its tables.
+pub fn run(a: DemoArgs) -> Result<()> {
+    let mut o = DemoOptions::new(a.out.clone());
+    o.workers = a.workers;
+    o.episodes = a.episodes;
+    o.max_steps = a.max_steps;
+    (o.width, o.height) = a
+        .resolution
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)))
+        .ok_or_else(|| anyhow::anyhow!("--resolution expects WxH, e.g. 160x120, got {}", a.resolution))?;
+    o.encoder = match a.encoder.as_str() {
+        "appearance" => EncoderChoice::Appearance,
+        "efficientnet" => {
+            let tools = std::env::var_os("MODNAV_TOOLS").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(".tools"));
+            let m = tools.join("models/efficientnet-lite0/model.toml");
+            if !m.is_file() {
+                bail!(
+                    "{} not found: run the README's set-up command (scripts/setup-deps.sh installs EfficientNet-Lite0) or set MODNAV_TOOLS",
+                    m.display()
+                );
+            }
+            EncoderChoice::Onnx(m)
+        }
+        p => EncoderChoice::Onnx(PathBuf::from(p)),
+    };
+    let pb = ProgressBar::new(0);
+    pb.set_style(
+        ProgressStyle::with_template("{prefix:>22} [{bar:30}] {pos}/{len} episodes {msg} [{elapsed}]")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let t0 = std::time::Instant::now();
+    let report = run_demo(&o, &|stage, p| {
+        if pb.prefix() != stage {
+            pb.set_prefix(stage.to_string());
+            pb.reset_elapsed();
+        }
+        pb.set_length(p.total as u64);
+        pb.set_position(p.done as u64);
+        let ran = (p.done - p.errors).max(1) as f64;
+        pb.set_message(format!("SR {:.1}%", 100.0 * p.successes as f64 / ran));
+    })?;
+    pb.finish_and_clear();
+    print!("{}", report.tables);
+    println!(
+        "\n{} runs in {:.0} s; tables: {}, similarity map: {}, per-episode pictures: {}/runs/*/episodes/",
+        report.runs.len(),
+        t0.elapsed().as_secs_f64(),
+        a.out.join("tables.md").display(),
+        a.out.join("similarity.png").display(),
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,236 @@
+//! `modnav demo`: the product's main job on its embedded default, end to end.
+//!
+//! 1. Scenes: two generated single-floor apartments (seeds 1 and 2, four rooms) with rare named
+//!    objects, written in Habitat's formats under `OUT/synth/` (kept when present).
+//! 2. Episodes: an HSSD-rare-style long-tail dataset built from them (view points by line of sight,
+//!    `OUT/dataset/val.json.gz`, kept when present); the demo runs every `stride`-th episode.
+//! 3. Runs, each a resumable `modnav eval` folder under `OUT/runs/`: `oracle`, `frontier`, `random`,
+//!    `imprint` and `imprint-static` for each query mode the encoder supports (`image`; `text` and
+//!    `both` need a text tower), with catalogue retrieval and per-episode pictures.
+//! 4. Tables shaped like the thesis' Table 7.6 (dynamic: SR and SPL at 0.1/0.3/0.5/1.0 m),
+//!    Table 7.2 (static: SR@1/2/3 m and DTG for the top-1/3/5 cells) and Table 7.7 (the goal
+//!    maps' update time and memory: IMPRINT grid vs VLFM value map), in `OUT/tables.md`; the first
+//!    static episode's similarity map is copied to `OUT/similarity.png`.
+
+use crate::report::Summary;
+use crate::runner::{run, EncoderChoice, Progress, RetrievalChoice, RunOptions};
+use crate::{EvalError, PolicyKind};
+use modnav_map::embedding::QueryMode;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What the demo runs.
+#[derive(Debug, Clone)]
+pub struct DemoOptions {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Encoder of the map policies.
+    pub encoder: EncoderChoice,
+    /// Worker threads.
+    pub workers: usize,
+    /// About how many episodes each run evaluates.
+    pub episodes: usize,
+    /// Sensor resolution.
+    pub width: u32,
+    /// Sensor resolution.
+    pub height: u32,
+    /// Step limit.
+    pub max_steps: u32,
+    /// Seed of scenes, episodes and policies.
+    pub seed: u64,
+}
+
+impl DemoOptions {
+    /// The embedded default for `out`: appearance encoder, 2 workers, ~24 episodes, 160×120.
+    pub fn new(out: PathBuf) -> Self {
+        Self {
+            out,
+            encoder: EncoderChoice::Appearance,
+            workers: 2,
+            episodes: 24,
+            width: 160,
+            height: 120,
+            max_steps: 500,
+            seed: 0,
+        }
+    }
+}
+
+/// One finished run of the demo.
+#[derive(Debug, Clone)]
+pub struct DemoRun {
+    /// Folder name under `OUT/runs/`.
+    pub name: String,
+    /// Policy.
+    pub policy: PolicyKind,
+    /// Query mode (map policies).
+    pub mode: Option<QueryMode>,
+    /// Its summary.
+    pub summary: Summary,
+}
+
+/// What the demo produced.
+#[derive(Debug, Clone)]
+pub struct DemoReport {
+    /// Every run.
+    pub runs: Vec<DemoRun>,
+    /// The three tables as Markdown (also in `OUT/tables.md`).
+    pub tables: String,
+}
+
+/// A stage of the demo for progress display: its name and the runner's progress.
+pub type DemoProgress<'a> = &'a (dyn Fn(&str, &Progress) + Sync);
+
+fn mode_name(m: QueryMode) -> &'static str {
+    match m {
+        QueryMode::Text => "text",
+        QueryMode::Image => "image",
+        QueryMode::Both => "both",
+    }
+}
+
+/// Runs the demo.
+pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoReport, EvalError> {
+    let synth = opts.out.join("synth");
+    let cache = opts.out.join("cache");
+    for seed in [1u64, 2] {
+        let si = synth.join("scenes").join(format!("synth_{seed}.scene_instance.json"));
+        if !si.is_file() {
+            progress(&format!("generating scene synth_{seed}"), &Progress::default());
+            modnav_scene::synth::generate(
+                &modnav_scene::synth::GenOptions { seed, rooms: 4, floors: 1, detail: 1 },
+                &synth,
+            )
+            .map_err(|e| EvalError::Other(format!("scene generation: {e}")))?;
+        }
+    }
+    let ds_dir = opts.out.join("dataset");
+    let split = ds_dir.join("val.json.gz");
+    if !split.is_file() {
+        progress("building the long-tail episode dataset", &Progress::default());
+        let mut b = modnav_dataset::builder::BuildOptions::new(synth.clone(), ds_dir.clone());
+        b.rare = true;
+        b.seed = opts.seed;
+        b.workers = opts.workers;
+        b.resume = true;
+        b.los = modnav_dataset::builder::Los::Raycast;
+        b.cache = cache.clone();
+        modnav_dataset::builder::build(&b, &|_| {}).map_err(|e| EvalError::Other(format!("dataset: {e}")))?;
+    }
+    let total = modnav_dataset::ObjectNavDataset::load(&split)?.episodes().len();
+    let stride = total.div_ceil(opts.episodes.max(1)).max(1);
+    let supports_text = match &opts.encoder {
+        EncoderChoice::Appearance => false,
+        EncoderChoice::Onnx(p) => modnav_embed::manifest::Manifest::read(p).map(|m| m.text.is_some()).unwrap_or(false),
+    };
+    let modes: Vec<QueryMode> =
+        if supports_text { vec![QueryMode::Text, QueryMode::Image, QueryMode::Both] } else { vec![QueryMode::Image] };
+    let mut plan: Vec<(String, PolicyKind, Option<QueryMode>)> = vec![
+        ("oracle".into(), PolicyKind::Oracle, None),
+        ("frontier".into(), PolicyKind::Frontier, None),
+        ("random".into(), PolicyKind::Random, Some(QueryMode::Image)),
+    ];
+    for m in &modes {
+        plan.push((format!("imprint-{}", mode_name(*m)), PolicyKind::Imprint, Some(*m)));
+    }
+    for m in &modes {
+        plan.push((format!("imprint-static-{}", mode_name(*m)), PolicyKind::ImprintStatic, Some(*m)));
+    }
+    let mut runs = Vec::new();
+    for (name, policy, mode) in plan {
+        let mut o = RunOptions::new(split.clone(), synth.clone(), opts.out.join("runs").join(&name));
+        o.policy = policy;
+        o.workers = opts.workers;
+        o.shard = (0, stride);
+        o.resume = true;
+        o.seed = opts.seed;
+        o.max_steps = opts.max_steps;
+        o.cache = cache.clone();
+        o.agent.width = opts.width;
+        o.agent.image_height = opts.height;
+        o.encoder = opts.encoder.clone();
+        o.retrieval = RetrievalChoice::Catalog;
+        o.episode_images = policy != PolicyKind::Oracle;
+        // The thesis' 1 m success distance; the oracle stops at habitat-lab's 0.1 m.
+        o.metrics.success_distance = if policy == PolicyKind::Oracle { 0.1 } else { 1.0 };
+        if let Some(m) = mode {
+            o.explore.query_mode = m;
+        }
+        let summary = run(&o, &|p| progress(&name, p))?;
+        runs.push(DemoRun { name, policy, mode, summary });
+    }
+    let tables = tables(&runs);
+    modnav_dataset::objectnav::write_atomic(&opts.out.join("tables.md"), tables.as_bytes())?;
+    if let Some(first) = runs.iter().find(|r| r.policy == PolicyKind::ImprintStatic) {
+        if let Some(png) = first_png(&opts.out.join("runs").join(&first.name).join("episodes")) {
+            let bytes = std::fs::read(&png).map_err(|source| EvalError::Io { path: png.clone(), source })?;
+            modnav_dataset::objectnav::write_atomic(&opts.out.join("similarity.png"), &bytes)?;
+        }
+    }
+    Ok(DemoReport { runs, tables })
+}
+
+fn first_png(dir: &Path) -> Option<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .collect();
+    v.sort();
+    v.into_iter().next()
+}
+
+fn pct(m: &crate::report::MeanCi) -> String {
+    if m.mean.is_nan() {
+        "–".into()
+    } else {
+        format!("{:.1}", 100.0 * m.mean)
+    }
+}
+
+/// The demo's three tables from its runs.
+pub fn tables(runs: &[DemoRun]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "### Dynamic ObjectNav (shaped like Table 7.6): SR / SPL % at each success distance\n");
+    let _ = writeln!(
+        out,
+        "| policy | query | episodes | SR@0.1 | SPL@0.1 | SR@0.3 | SPL@0.3 | SR@0.5 | SPL@0.5 | SR@1.0 | SPL@1.0 | steps/episode |"
+    );
+    let _ = writeln!(out, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in runs.iter().filter(|r| r.policy != PolicyKind::ImprintStatic) {
+        let mode = r.mode.map(mode_name).unwrap_or("–");
+        let _ = write!(out, "| {} | {} | {} |", r.policy.name(), mode, r.summary.overall.episodes);
+        for a in &r.summary.at_distances {
+            let _ = write!(out, " {} | {} |", pct(&a.success), pct(&a.spl));
+        }
+        let _ = writeln!(out, " {:.0} |", r.summary.overall.steps.mean);
+    }
+    let _ = writeln!(out, "\n### Static IMPRINT (shaped like Table 7.2): whole scene mapped, top-k cells\n");
+    let _ = writeln!(out, "| query | top-k | SR@1 m % | SR@2 m % | SR@3 m % | DTG m |");
+    let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|");
+    for r in runs.iter().filter(|r| r.policy == PolicyKind::ImprintStatic) {
+        for row in &r.summary.static_table {
+            let _ = write!(out, "| {} | {} |", r.mode.map(mode_name).unwrap_or("–"), row.k);
+            for (_, m) in &row.success {
+                let _ = write!(out, " {} |", pct(m));
+            }
+            let _ = writeln!(out, " {:.2} |", row.dtg.mean);
+        }
+    }
+    let _ = writeln!(out, "\n### Goal maps (shaped like Table 7.7): update time and memory on the same episodes\n");
+    let _ = writeln!(out, "| map | policy | goal-map update ms/frame | all maps ms/frame | maps MiB/episode |");
+    let _ = writeln!(out, "|---|---|---:|---:|---:|");
+    for r in runs.iter().filter(|r| matches!(r.policy, PolicyKind::Frontier | PolicyKind::Imprint)) {
+        let map = if r.policy == PolicyKind::Frontier { "VLFM value map (5 cm)" } else { "IMPRINT grid (1 m)" };
+        let t = &r.summary.time;
+        let _ = writeln!(
+            out,
+            "| {map} | {} | {:.3} | {:.3} | {:.2} |",
+            r.name,
+            t.goal_map_ms,
+            t.map_ms,
+            r.summary.map_bytes.mean / 1048576.0
+        );
+    }
+    out
+}

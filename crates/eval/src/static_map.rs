@@ -1,0 +1,340 @@
+//! IMPRINT's static evaluation: map the whole scene first, then predict where the object is.
+//!
+//! The scene is covered from a set of navigable poses: on every island of at least
+//! `min_island_m2`, navmesh cells are taken in index order and kept when they are at least
+//! `spacing_m` from every kept one, so every navigable cell is within `spacing_m` of a pose; at each
+//! pose the agent turns through `headings` headings and every frame updates an IMPRINT grid (one
+//! grid per island, anchored at the island's height, so floors never mix). This is what an
+//! exploration covering all navigable space would see, without its path dependence; it depends on
+//! the scene only, so every episode of a scene shares one map whatever the number of workers.
+//!
+//! An episode's prediction is the top-k cells for its query over all of the scene's grids;
+//! SR@{1,2,3} m and DTG for k ∈ {1,3,5} follow `modnav_sim::metrics::static_metrics` (horizontal
+//! distance from the nearest of the k cell centres to the nearest goal instance, success `≤`).
+
+use glam::{Quat, Vec3};
+use modnav_core::{MapPose, Pose};
+use modnav_embed::Encoder;
+use modnav_map::embedding::{EmbeddingGridConfig, EmbeddingGridMap, Query};
+use modnav_map::geometry::{CameraPose, SensorSpec};
+use modnav_map::interface::{GoalScorer, Mapper, Payload, Queryable};
+use modnav_sim::Simulator;
+use serde::{Deserialize, Serialize};
+
+/// How the scene is covered.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CoverageOptions {
+    /// Largest distance from any navigable cell to a mapping pose, metres.
+    pub spacing_m: f32,
+    /// Headings per pose.
+    pub headings: u32,
+    /// Islands smaller than this are not mapped, m².
+    pub min_island_m2: f32,
+}
+
+impl Default for CoverageOptions {
+    fn default() -> Self {
+        Self { spacing_m: 1.5, headings: 12, min_island_m2: 2.0 }
+    }
+}
+
+/// One island's grid.
+#[derive(Debug, Clone)]
+pub struct FloorMap {
+    /// The island.
+    pub island: usize,
+    /// The map frame's anchor: yaw 0 at (0, island height, 0).
+    pub anchor: Pose,
+    /// The IMPRINT grid.
+    pub grid: EmbeddingGridMap,
+    /// Mapping poses (world).
+    pub poses: Vec<Vec3>,
+}
+
+/// A whole scene mapped for static evaluation.
+#[derive(Debug, Clone)]
+pub struct SceneMap {
+    /// One grid per mapped island.
+    pub floors: Vec<FloorMap>,
+    /// Frames rendered and embedded.
+    pub frames: usize,
+    /// Seconds spent mapping.
+    pub seconds: f64,
+}
+
+/// The mapping poses: per island (≥ `min_island_m2`), cells at least `spacing_m` apart.
+pub fn coverage_poses(nav: &modnav_nav::NavMesh, opts: &CoverageOptions) -> Vec<(usize, Vec<Vec3>)> {
+    let mut per: Vec<Vec<Vec3>> = vec![Vec::new(); nav.num_islands()];
+    let s2 = opts.spacing_m * opts.spacing_m;
+    for i in 0..nav.nodes.len() {
+        let isl = nav.island[i] as usize;
+        if isl >= per.len() || nav.island_area(isl) < opts.min_island_m2 {
+            continue;
+        }
+        let p = nav.node_point(i as u32);
+        let far = per[isl].iter().all(|q| {
+            let d = *q - p;
+            d.x * d.x + d.z * d.z >= s2 || d.y.abs() > 1.0
+        });
+        if far {
+            per[isl].push(p);
+        }
+    }
+    per.into_iter().enumerate().filter(|(_, v)| !v.is_empty()).collect()
+}
+
+/// Maps the scene of `sim` (which must render RGB and depth) with `encoder` into grids of `cell_m`.
+pub fn map_scene(
+    sim: &mut Simulator,
+    encoder: &dyn Encoder,
+    cell_m: f32,
+    opts: &CoverageOptions,
+) -> Result<SceneMap, String> {
+    let t0 = std::time::Instant::now();
+    let c = &sim.config;
+    let sensor = SensorSpec { intrinsics: *sim.intrinsics(), min_depth: c.min_depth, max_depth: c.max_depth };
+    let poses = coverage_poses(&sim.nav.mesh, opts);
+    if poses.is_empty() {
+        return Err(format!(
+            "scene {}: no island of at least {} m² to map",
+            sim.scene.source.display(),
+            opts.min_island_m2
+        ));
+    }
+    let mut floors = Vec::new();
+    let mut frames = 0;
+    for (island, pts) in poses {
+        let anchor = Pose::from_yaw(Vec3::new(0.0, pts[0].y, 0.0), 0.0);
+        let mut grid = EmbeddingGridMap::new(EmbeddingGridConfig::with_cell(sensor, cell_m));
+        for p in &pts {
+            for h in 0..opts.headings.max(1) {
+                let yaw = std::f32::consts::TAU * h as f32 / opts.headings.max(1) as f32;
+                let obs = sim.reset(*p, Quat::from_rotation_y(yaw)).map_err(|e| e.to_string())?;
+                let (Some(rgb), Some(depth)) = (&obs.rgb, &obs.depth) else {
+                    return Err("static mapping needs RGB and depth sensors".into());
+                };
+                let emb = encoder.embed_images(std::slice::from_ref(rgb)).map_err(|e| e.to_string())?.remove(0);
+                let cam = MapPose::from_world(&obs.camera, &anchor);
+                let pose = CameraPose { x: cam.x, y: cam.y, z: cam.z, yaw: cam.yaw, pitch: obs.state.tilt };
+                grid.update_map(rgb, depth, &pose, &Payload::Global(&emb)).map_err(|e| e.to_string())?;
+                frames += 1;
+            }
+        }
+        floors.push(FloorMap { island, anchor, grid, poses: pts });
+    }
+    Ok(SceneMap { floors, frames, seconds: t0.elapsed().as_secs_f64() })
+}
+
+impl SceneMap {
+    /// The `k` best cells for `query` over every floor: world positions (cell centre at the
+    /// island's height) and scores, best first (ties: floor order, then cell order).
+    pub fn predict(&self, query: &Query, k: usize) -> Result<Vec<(Vec3, f32)>, String> {
+        let mut all = Vec::new();
+        for f in &self.floors {
+            let mut g = f.grid.clone();
+            g.set_query(query.clone()).map_err(|e| e.to_string())?;
+            for (_, (x, y), s) in g.top_k(k) {
+                all.push((MapPose::point_to_world(Vec3::new(x, y, 0.0), &f.anchor), s));
+            }
+        }
+        all.sort_by(|a, b| b.1.total_cmp(&a.1));
+        all.truncate(k);
+        Ok(all)
+    }
+
+    /// A picture of floor `floor`'s similarity to `query` (heat from the lowest to the highest
+    /// score; grey: not embedded), with `goals` (red) and `predictions` (orange) in world space.
+    pub fn similarity_image(
+        &self,
+        floor: usize,
+        query: &Query,
+        goals: &[Vec3],
+        predictions: &[Vec3],
+    ) -> Result<modnav_core::Rgb8, String> {
+        let f = self.floors.get(floor).ok_or_else(|| format!("no floor {floor}"))?;
+        let mut g = f.grid.clone();
+        g.set_query(query.clone()).map_err(|e| e.to_string())?;
+        let scores = g.scores();
+        let cells = f.grid.config().cells;
+        let (lo, hi) = scores.iter().fold((f32::MAX, f32::MIN), |(a, b), (_, s)| (a.min(*s), b.max(*s)));
+        let fine = modnav_map::grid::GridSpec::centred(0.1, 60.0, modnav_map::grid::Centring::Corner);
+        let to_fine = |c: modnav_map::Cell| {
+            let (x, y) = cells.center(c);
+            fine.cell_of(x, y)
+        };
+        let fine_cells: Vec<modnav_map::Cell> = scores.iter().filter_map(|(c, _)| to_fine(*c)).collect();
+        let (mut a, mut b) =
+            (modnav_map::Cell { ix: i32::MAX, iy: i32::MAX }, modnav_map::Cell { ix: i32::MIN, iy: i32::MIN });
+        let half = (0.5 * cells.cell_m / fine.cell_m).ceil() as i32;
+        for c in &fine_cells {
+            a = modnav_map::Cell { ix: a.ix.min(c.ix - half), iy: a.iy.min(c.iy - half) };
+            b = modnav_map::Cell { ix: b.ix.max(c.ix + half), iy: b.iy.max(c.iy + half) };
+        }
+        let mut canvas = modnav_map::viz::Canvas::with_crop(fine, a, b);
+        let lookup: std::collections::BTreeMap<modnav_map::Cell, f32> = scores.iter().copied().collect();
+        canvas.paint(|c| {
+            let (x, y) = fine.center(c);
+            let cell = cells.cell_of(x, y)?;
+            let s = *lookup.get(&cell)?;
+            Some(modnav_map::viz::heat(if hi > lo { (s - lo) / (hi - lo) } else { 1.0 }))
+        });
+        let map_xy = |p: &Vec3| {
+            let m = MapPose::point_from_world(*p, &f.anchor);
+            (m.x, m.y)
+        };
+        for p in &f.poses {
+            canvas.dot(map_xy(p), [90, 90, 90]);
+        }
+        for p in predictions {
+            canvas.dot(map_xy(p), [245, 130, 48]);
+        }
+        for p in goals {
+            canvas.dot(map_xy(p), [220, 20, 20]);
+        }
+        Ok(canvas.finish())
+    }
+
+    /// Embedded cells over all floors.
+    pub fn cells(&self) -> usize {
+        self.floors.iter().map(|f| f.grid.len()).sum()
+    }
+}
+
+type SceneMaps = std::sync::Mutex<
+    std::collections::BTreeMap<String, std::sync::Arc<std::sync::OnceLock<Result<std::sync::Arc<SceneMap>, String>>>>,
+>;
+
+/// Scene maps shared by every worker of a run (each scene is mapped once).
+#[derive(Default)]
+pub struct SceneMapCache(SceneMaps);
+
+impl SceneMapCache {
+    /// The map of `sim`'s scene, mapping it with `sim` the first time.
+    pub fn get_or_map(
+        &self,
+        sim: &mut Simulator,
+        encoder: &dyn Encoder,
+        cell_m: f32,
+        opts: &CoverageOptions,
+    ) -> Result<std::sync::Arc<SceneMap>, String> {
+        let key = sim.scene.source.display().to_string();
+        let cell = {
+            let mut m = self.0.lock().unwrap_or_else(|p| p.into_inner());
+            m.entry(key).or_default().clone()
+        };
+        cell.get_or_init(|| map_scene(sim, encoder, cell_m, opts).map(std::sync::Arc::new)).clone()
+    }
+}
+
+/// The `imprint-static` policy: maps the scene (once per scene and run), then predicts the top-k
+/// cells for the episode's query; it takes no step.
+pub struct StaticPolicy {
+    opts: crate::explore::ExploreOptions,
+    coverage: CoverageOptions,
+    encoder: std::sync::Arc<dyn Encoder>,
+    retrieve: crate::explore::Retriever,
+    maps: std::sync::Arc<SceneMapCache>,
+    map: Option<std::sync::Arc<SceneMap>>,
+    predictions: Option<Vec<(Vec3, f32)>>,
+    query: Option<Query>,
+    error: Option<String>,
+    timing: crate::explore::PolicyTiming,
+}
+
+/// Predictions kept per episode (the largest k of the static table).
+pub const STATIC_K: usize = 5;
+
+impl StaticPolicy {
+    /// A static policy sharing `maps` with the run's other workers.
+    pub fn new(
+        opts: crate::explore::ExploreOptions,
+        coverage: CoverageOptions,
+        encoder: std::sync::Arc<dyn Encoder>,
+        retrieve: crate::explore::Retriever,
+        maps: std::sync::Arc<SceneMapCache>,
+    ) -> Self {
+        Self {
+            opts,
+            coverage,
+            encoder,
+            retrieve,
+            maps,
+            map: None,
+            predictions: None,
+            query: None,
+            error: None,
+            timing: Default::default(),
+        }
+    }
+
+    /// The scene map of the current episode.
+    pub fn scene_map(&self) -> Option<&SceneMap> {
+        self.map.as_deref()
+    }
+}
+
+impl crate::Policy for StaticPolicy {
+    fn name(&self) -> &str {
+        crate::PolicyKind::ImprintStatic.name()
+    }
+    fn needs_images(&self) -> bool {
+        true
+    }
+    fn prepare(&mut self, sim: &mut Simulator) {
+        let t0 = std::time::Instant::now();
+        match self.maps.get_or_map(sim, self.encoder.as_ref(), self.opts.cell_m, &self.coverage) {
+            Ok(m) => {
+                self.map = Some(m);
+                self.error = None;
+            }
+            Err(e) => {
+                self.map = None;
+                self.error = Some(e);
+            }
+        }
+        self.timing = crate::explore::PolicyTiming { map_s: t0.elapsed().as_secs_f64(), ..Default::default() };
+    }
+    fn reset(&mut self, spec: &modnav_sim::EpisodeSpec, sim: &Simulator, _rng: modnav_core::Rng) {
+        self.predictions = None;
+        let Some(map) = &self.map else { return };
+        let t0 = std::time::Instant::now();
+        let q = crate::explore::build_query(self.encoder.as_ref(), &self.retrieve, &self.opts, spec, sim);
+        self.timing.encode_s += t0.elapsed().as_secs_f64();
+        match q.and_then(|q| map.predict(&q, STATIC_K).map(|p| (q, p))) {
+            Ok((q, p)) => {
+                self.predictions = Some(p);
+                self.query = Some(q);
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+    fn act(&mut self, _obs: &modnav_sim::Observation, _sim: &Simulator) -> modnav_sim::Action {
+        modnav_sim::Action::Stop
+    }
+    fn setup_error(&self) -> Option<String> {
+        self.error.clone()
+    }
+    fn timing(&self) -> crate::explore::PolicyTiming {
+        self.timing
+    }
+    fn episode_image(&self, spec: &modnav_sim::EpisodeSpec) -> Option<modnav_core::Rgb8> {
+        let map = self.map.as_ref()?;
+        let q = self.query.as_ref()?;
+        let pred: Vec<Vec3> = self.predictions.as_ref()?.iter().map(|p| p.0).collect();
+        // The floor of the best prediction.
+        let floor = map
+            .floors
+            .iter()
+            .position(|f| pred.first().is_some_and(|p| (p.y - f.anchor.position.y).abs() < 0.5))
+            .unwrap_or(0);
+        map.similarity_image(floor, q, &spec.goal_positions, &pred).ok()
+    }
+
+    fn map_bytes(&self) -> Option<usize> {
+        self.map.as_ref().map(|m| m.floors.iter().map(|f| f.grid.get_map().bytes).sum())
+    }
+    fn static_predictions(&self) -> Option<Vec<(Vec3, f32)>> {
+        self.predictions.clone()
+    }
+}

@@ -1,0 +1,36 @@
+//! The demo end to end at a small size: scenes, dataset, every run, the three tables and the
+//! similarity picture; a second call reuses everything and prints the same tables.
+
+use modnav_eval::demo::{run_demo, DemoOptions};
+use modnav_eval::PolicyKind;
+
+#[test]
+fn demo_runs_every_policy_and_writes_its_tables() {
+    if modnav_render::Renderer::new(modnav_render::Backend::from_env()).is_err() {
+        assert!(std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1"), "no wgpu adapter");
+        eprintln!("skipped: no wgpu adapter");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut o = DemoOptions::new(dir.path().to_path_buf());
+    o.episodes = 3;
+    o.max_steps = 120;
+    o.width = 96;
+    o.height = 72;
+    let a = run_demo(&o, &|_, _| {}).unwrap();
+    let names: Vec<&str> = a.runs.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(names, ["oracle", "frontier", "random", "imprint-image", "imprint-static-image"]);
+    for r in &a.runs {
+        assert_eq!(r.summary.overall.errors, 0, "{}: {:?}", r.name, r.summary.errors);
+        assert!(r.summary.overall.episodes >= 3);
+    }
+    let oracle = a.runs.iter().find(|r| r.policy == PolicyKind::Oracle).unwrap();
+    assert_eq!(oracle.summary.overall.success.mean, 1.0);
+    for header in ["Table 7.6", "Table 7.2", "Table 7.7"] {
+        assert!(a.tables.contains(header), "{header} missing");
+    }
+    assert_eq!(std::fs::read_to_string(dir.path().join("tables.md")).unwrap(), a.tables);
+    assert!(std::fs::read(dir.path().join("similarity.png")).unwrap().starts_with(b"\x89PNG"));
+    let b = run_demo(&o, &|_, _| {}).unwrap();
+    assert_eq!(a.tables, b.tables, "a second call resumes every run and changes nothing");
+}

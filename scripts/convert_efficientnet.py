@@ -103,6 +103,9 @@ MANIFEST = """# EfficientNet-Lite0 (ImageNet-1k), converted by scripts/convert_e
 name = "efficientnet-lite0"
 dim = 1280
 normalize = true
+# IMPRINT's navigate threshold for these (non-negative, pooled) features; 0.40 is BLIP-2's.
+# Measured on the demo's dataset: see docs/results.md.
+navigate_threshold = 0.55
 
 [image]
 file = "model.onnx"

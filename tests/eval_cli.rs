@@ -104,3 +104,49 @@ fn build_validate_eval_kill_and_resume() {
     ok(&mut c);
     assert_eq!(results(&log), full);
 }
+
+#[test]
+fn a_toml_run_configuration_with_set_and_sweep() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |s: &str| d.path().join(s);
+    ok(modnav().args(["scene", "gen", "--seed", "32", "--rooms", "2", "--out"]).arg(p("scenes")));
+    ok(modnav()
+        .args(["dataset", "build", "--rare", "--los", "raycast", "--scenes"])
+        .arg(p("scenes"))
+        .arg("--out")
+        .arg(p("ds"))
+        .arg("--cache")
+        .arg(p("cache")));
+    let cfg = p("run.toml");
+    let text = format!(
+        "dataset = {:?}\nscenes = {:?}\nout = {:?}\ncache = {:?}\npolicy = \"oracle\"\nlimit = 2\n[metrics]\nsuccess_distance = 0.2\n",
+        p("ds/val.json.gz"),
+        p("scenes"),
+        p("runs"),
+        p("cache")
+    );
+    std::fs::write(&cfg, text).unwrap();
+    // One sweep point per value, each resolved config saved beside its results.
+    ok(modnav().arg("eval").arg("--config").arg(&cfg).args(["--set", "workers=2", "--sweep", "max_steps=5,500"]));
+    for (v, steps) in [("5", 5u64), ("500", 500)] {
+        let dir = p(&format!("runs/max_steps={v}"));
+        let resolved = std::fs::read_to_string(dir.join("run.toml")).unwrap();
+        assert!(resolved.contains(&format!("max_steps = {steps}")) && resolved.contains("workers = 2"), "{resolved}");
+        assert!(resolved.contains("success_distance = 0.2"));
+        let rs = results(&dir.join("results.jsonl"));
+        assert_eq!(rs.len(), 2);
+        assert!(rs.iter().all(|r| r["steps"].as_u64().unwrap() <= steps));
+    }
+    // A 5-step limit cannot reach goals 3–10 m away; 500 steps can.
+    let sr = |v: &str| {
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(p(&format!("runs/max_steps={v}/summary.json"))).unwrap())
+                .unwrap();
+        s["overall"]["success"]["mean"].as_f64().unwrap()
+    };
+    assert_eq!((sr("5"), sr("500")), (0.0, 1.0));
+    // Unknown keys are errors naming the key.
+    let out = modnav().arg("eval").arg("--config").arg(&cfg).args(["--set", "agent.widht=3"]).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("agent.widht"));
+}

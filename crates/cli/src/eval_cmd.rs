@@ -31,6 +31,16 @@ enum EvalCommand {
 
 #[derive(Args)]
 struct RunArgs {
+    /// A run configuration (TOML; keys as in run.toml). With it, settings come from the file and
+    /// `--set` only (plus `--resume`).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one setting by its dotted key, e.g. `--set explore.images=5` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// One run per value, each in OUT/KEY=VALUE/, e.g. `--sweep explore.images=1,3,5,10,15`.
+    #[arg(long, value_name = "KEY=V1,V2,...")]
+    sweep: Option<String>,
     /// ObjectNav dataset: the split file `<split>.json.gz` or its folder.
     #[arg(long)]
     dataset: Option<PathBuf>,
@@ -94,6 +104,29 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
         return Ok(());
     }
     let a = args.run;
+    if a.config.is_some() || !a.sets.is_empty() || a.sweep.is_some() {
+        if a.dataset.is_some() || a.scenes.is_some() || a.out.is_some() {
+            bail!("with --config/--set/--sweep, give dataset, scenes and out in the file or as --set dataset=…");
+        }
+        let points = match &a.sweep {
+            Some(spec) => modnav_eval::config::sweep(a.config.as_deref(), &a.sets, spec)?,
+            None => {
+                let o = modnav_eval::config::load(a.config.as_deref(), &a.sets)?;
+                vec![modnav_eval::config::SweepPoint { name: String::new(), options: o }]
+            }
+        };
+        for mut p in points {
+            p.options.resume |= a.resume;
+            if p.options.dataset.as_os_str().is_empty() || p.options.out.as_os_str().is_empty() {
+                bail!("the run configuration needs `dataset`, `scenes` and `out`");
+            }
+            if !p.name.is_empty() {
+                println!("## {}", p.name);
+            }
+            run_one(&p.options)?;
+        }
+        return Ok(());
+    }
     let (Some(dataset), Some(scenes), Some(out)) = (a.dataset, a.scenes, a.out) else {
         bail!("modnav eval needs --dataset, --scenes and --out (or the `merge` subcommand)");
     };
@@ -136,12 +169,17 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
         .ok_or_else(|| anyhow::anyhow!("--resolution expects WxH, e.g. 256x256, got {}", a.resolution))?;
     opts.agent.width = w;
     opts.agent.image_height = h;
+    run_one(&opts)
+}
+
+fn run_one(opts: &RunOptions) -> Result<()> {
+    let out = opts.out.clone();
     let pb = ProgressBar::new(0);
     pb.set_style(
         ProgressStyle::with_template("[{bar:30}] {pos}/{len} episodes {msg} [{elapsed} < {eta}]")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let summary = run(&opts, &|p| {
+    let summary = run(opts, &|p| {
         pb.set_length(p.total as u64);
         pb.set_position(p.done as u64);
         let ran = (p.done - p.errors).max(1) as f64;

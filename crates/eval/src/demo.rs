@@ -218,7 +218,7 @@ pub fn tables(runs: &[DemoRun]) -> String {
         }
     }
     let _ = writeln!(out, "\n### Goal maps (shaped like Table 7.7): update time and memory on the same episodes\n");
-    let _ = writeln!(out, "| map | policy | goal-map update ms/frame | all maps ms/frame | maps MiB/episode |");
+    let _ = writeln!(out, "| map | policy | goal-map update ms/frame | all maps ms/frame | goal map MiB/episode |");
     let _ = writeln!(out, "|---|---|---:|---:|---:|");
     for r in runs.iter().filter(|r| matches!(r.policy, PolicyKind::Frontier | PolicyKind::Imprint)) {
         let map = if r.policy == PolicyKind::Frontier { "VLFM value map (5 cm)" } else { "IMPRINT grid (1 m)" };

@@ -9,6 +9,7 @@
 //! * [`report`] — `summary.json`, `summary.csv` and a Markdown table with per-category rows and
 //!   95 % confidence intervals; [`report::merge`] combines shard outputs.
 
+pub mod config;
 pub mod demo;
 pub mod explore;
 pub mod policy;

@@ -621,6 +621,9 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     };
     let run_json = serde_json::to_vec_pretty(opts).expect("options serialise");
     modnav_dataset::objectnav::write_atomic(&opts.out.join("run.json"), &run_json)?;
+    if let Some(t) = crate::config::to_toml(opts) {
+        modnav_dataset::objectnav::write_atomic(&opts.out.join("run.toml"), t.as_bytes())?;
+    }
 
     // Episodes of this shard, as specs or as errors.
     let refs = ds.episodes();

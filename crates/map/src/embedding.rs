@@ -34,6 +34,7 @@ pub enum UpdateRule {
 
 /// How one similarity grid per query vector is reduced to one score per cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Reduction {
     /// Arithmetic mean of the similarities.
     Mean,
@@ -46,6 +47,7 @@ pub enum Reduction {
 
 /// Which query vectors are used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum QueryMode {
     /// The text embedding only.
     Text,

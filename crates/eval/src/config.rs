@@ -178,6 +178,8 @@ mod tests {
         assert_eq!(pts[1].options.out, PathBuf::from("runs/abl/explore.images=3"));
         let red = sweep(Some(&p), &[], "explore.reduction=mean,harmonic").unwrap();
         assert_eq!(red[1].options.explore.reduction, modnav_map::Reduction::Harmonic);
+        let own = load(Some(&p), &["explore.place_score=own_cell".into()]).unwrap();
+        assert_eq!(own.explore.place_score, modnav_map::embedding::PlaceScore::OwnCell);
     }
 
     #[test]

@@ -75,6 +75,9 @@ pub struct ExploreOptions {
     pub cell_m: f32,
     /// Side of the square maps centred on the start, metres (VLFM: 50).
     pub map_size_m: f32,
+    /// How IMPRINT scores a frontier: `{ mean_of_nearest = 3 }` (the thesis code) or `"own_cell"`
+    /// (the thesis text).
+    pub place_score: modnav_map::embedding::PlaceScore,
 }
 
 impl Default for ExploreOptions {
@@ -90,6 +93,7 @@ impl Default for ExploreOptions {
             reduction: Reduction::Mean,
             cell_m: 1.0,
             map_size_m: 50.0,
+            place_score: modnav_map::embedding::PlaceScore::MeanOfNearest(3),
         }
     }
 }
@@ -372,8 +376,11 @@ impl Policy for ExplorePolicy {
             v.grid = fine;
             ValueMap::new(v)
         });
-        self.grid = matches!(self.kind, ExploreKind::Imprint | ExploreKind::Random)
-            .then(|| EmbeddingGridMap::new(EmbeddingGridConfig::with_cell(sensor, self.opts.cell_m)));
+        self.grid = matches!(self.kind, ExploreKind::Imprint | ExploreKind::Random).then(|| {
+            let mut g = EmbeddingGridConfig::with_cell(sensor, self.opts.cell_m);
+            g.place_score = self.opts.place_score;
+            EmbeddingGridMap::new(g)
+        });
         self.rng = rng;
         self.steps = 0;
         self.target = None;

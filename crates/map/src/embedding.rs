@@ -72,6 +72,7 @@ pub struct Query {
 
 /// How a frontier (or any place) is scored from the grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum PlaceScore {
     /// Mean score of the `k` embedded cells nearest to the place (the thesis code, k = 3).
     MeanOfNearest(usize),

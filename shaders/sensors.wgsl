@@ -10,6 +10,8 @@ struct Camera {
 
 struct Material {
     base_color: vec4<f32>,
+    // x: 1 = sample the base-colour texture, 0 = untextured (the sample is skipped)
+    flags: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> camera: Camera;
@@ -37,7 +39,8 @@ fn vs_main(v: VertexIn) -> VertexOut {
     var out: VertexOut;
     let world = vec4<f32>(v.position, 1.0);
     out.clip = camera.view_proj * world;
-    out.view_z = -(camera.view * world).z;
+    // For a perspective projection clip.w is the distance along the optical axis (−z_view).
+    out.view_z = out.clip.w;
     out.normal = v.normal;
     out.uv = v.uv;
     out.instance = v.instance;
@@ -53,7 +56,11 @@ struct FragOut {
 @fragment
 fn fs_main(in: VertexOut) -> FragOut {
     var out: FragOut;
-    let albedo = textureSample(base_tex, base_sampler, in.uv) * material.base_color;
+    // A uniform branch (the flag is a uniform), so the implicit-derivative sample stays legal.
+    var albedo = material.base_color;
+    if (material.flags.x > 0.5) {
+        albedo = textureSample(base_tex, base_sampler, in.uv) * material.base_color;
+    }
     var shade = 1.0;
     if (camera.flags.x < 0.5) {
         let light = normalize(vec3<f32>(0.3, 1.0, 0.2));

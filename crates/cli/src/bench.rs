@@ -26,6 +26,9 @@ pub enum BenchCommand {
         /// Frames per measurement.
         #[arg(long, default_value_t = 60)]
         frames: usize,
+        /// Poses per submission (sensor batches, at most 16 per submission).
+        #[arg(long, default_value_t = 1)]
+        batch: usize,
         /// One JSON line.
         #[arg(long)]
         json: bool,
@@ -99,8 +102,8 @@ pub fn peak_rss() -> Option<u64> {
 pub fn run(cmd: BenchCommand) -> Result<()> {
     match cmd {
         BenchCommand::Map { frames, dim } => bench_map(frames, dim),
-        BenchCommand::Render { scene, poses, width, height, hfov, frames, json } => {
-            crate::render_cmd::bench(&scene, poses, (width, height, hfov), frames, json)
+        BenchCommand::Render { scene, poses, width, height, hfov, frames, batch, json } => {
+            crate::render_cmd::bench(&scene, poses, (width, height, hfov), frames, batch, json)
         }
         BenchCommand::Nav { scenes, queries, goals, objectnav } => bench_nav(scenes, queries, goals, objectnav),
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),

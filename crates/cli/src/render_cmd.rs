@@ -107,7 +107,15 @@ fn read_poses(path: &Path) -> Result<Vec<Pose>> {
 }
 
 /// `modnav bench render`: frames per second for RGB, depth, semantic and all three.
-pub fn bench(scene: &Path, poses: Option<PathBuf>, k: (u32, u32, f32), frames: usize, json: bool) -> Result<()> {
+pub fn bench(
+    scene: &Path,
+    poses: Option<PathBuf>,
+    k: (u32, u32, f32),
+    frames: usize,
+    batch: usize,
+    json: bool,
+) -> Result<()> {
+    let batch = batch.max(1);
     let s = modnav_scene::load_scene(scene, None)?;
     let mut r = Renderer::new(Backend::from_env())?;
     let gpu = r.upload(&s);
@@ -127,15 +135,15 @@ pub fn bench(scene: &Path, poses: Option<PathBuf>, k: (u32, u32, f32), frames: u
     if poses.is_empty() {
         bail!("no poses");
     }
+    // Frames are rendered `batch` poses per submission, cycling through the poses.
+    let order: Vec<Pose> = (0..frames.max(1)).map(|i| poses[i % poses.len()]).collect();
     let mut fps = |sensors: Sensors| -> Result<f64> {
-        for p in poses.iter().take(3) {
-            r.render_sensors(&gpu, p, &k, sensors)?;
-        }
+        r.render_batch(&gpu, &order[..batch.min(order.len())], &k, sensors)?;
         let t = Instant::now();
-        for i in 0..frames {
-            r.render_sensors(&gpu, &poses[i % poses.len()], &k, sensors)?;
+        for chunk in order.chunks(batch) {
+            r.render_batch(&gpu, chunk, &k, sensors)?;
         }
-        Ok(frames as f64 / t.elapsed().as_secs_f64())
+        Ok(order.len() as f64 / t.elapsed().as_secs_f64())
     };
     let all = fps(Sensors::ALL)?;
     let rgb = fps(Sensors { rgb: true, depth: false, semantic: false })?;
@@ -144,13 +152,15 @@ pub fn bench(scene: &Path, poses: Option<PathBuf>, k: (u32, u32, f32), frames: u
     if json {
         println!(
             "{}",
-            serde_json::json!({"fps": all, "fps_rgb": rgb, "fps_depth": depth, "fps_semantic": sem, "adapter": r.adapter, "triangles": s.triangle_count(), "width": k.width, "height": k.height})
+            serde_json::json!({"fps": all, "fps_rgb": rgb, "fps_depth": depth, "fps_semantic": sem, "adapter": r.adapter, "renderer": format!("modnav (batch {batch})"), "triangles": s.triangle_count(), "width": k.width, "height": k.height, "batch": batch})
         );
     } else {
-        println!("| scene | triangles | resolution | adapter | RGB+D+S fps | RGB fps | depth fps | semantic fps |");
-        println!("|---|---|---|---|---|---|---|---|");
         println!(
-            "| {} | {} | {}×{} | {} | {all:.1} | {rgb:.1} | {depth:.1} | {sem:.1} |",
+            "| scene | triangles | resolution | batch | adapter | RGB+D+S fps | RGB fps | depth fps | semantic fps |"
+        );
+        println!("|---|---|---|---|---|---|---|---|---|");
+        println!(
+            "| {} | {} | {}×{} | {batch} | {} | {all:.1} | {rgb:.1} | {depth:.1} | {sem:.1} |",
             scene.display(),
             s.triangle_count(),
             k.width,

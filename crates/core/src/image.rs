@@ -50,9 +50,36 @@ impl<T> Image<T> {
     }
 }
 
+/// The sRGB transfer function's inverse: an encoded value in [0, 1] to linear light.
+pub fn srgb_to_linear(v: f32) -> f32 {
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The sRGB transfer function: linear light in [0, 1] to the encoded value.
+pub fn linear_to_srgb(v: f32) -> f32 {
+    if v <= 0.0031308 {
+        v * 12.92
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn srgb_transfer_round_trips_and_mid_grey() {
+        // sRGB 188/255 is linear 0.5 (to 3 decimals, the textbook value 0.5029).
+        assert!((srgb_to_linear(188.0 / 255.0) - 0.5029).abs() < 1e-3);
+        for v in [0.0, 0.002, 0.2, 0.5, 1.0] {
+            assert!((linear_to_srgb(srgb_to_linear(v)) - v).abs() < 1e-5);
+        }
+    }
 
     #[test]
     fn indexing_is_row_major_top_left() {

@@ -22,6 +22,6 @@ pub use camera::Intrinsics;
 pub use error::{InputError, Result};
 pub use frame::{quat_from_episode, quat_from_scene_instance, quat_to_episode, quat_to_scene_instance};
 pub use glam;
-pub use image::{DepthF32, Image, Rgb8, SemanticU32};
+pub use image::{linear_to_srgb, srgb_to_linear, DepthF32, Image, Rgb8, SemanticU32};
 pub use pose::{MapPose, Pose};
 pub use rng::Rng;

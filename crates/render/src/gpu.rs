@@ -107,12 +107,17 @@ pub struct GpuScene {
 struct Targets {
     width: u32,
     height: u32,
+    layers: u32,
     color: wgpu::Texture,
     depth_lin: wgpu::Texture,
     semantic: wgpu::Texture,
-    depth: wgpu::Texture,
+    /// Per layer: the three colour-target views.
+    views: Vec<[wgpu::TextureView; 3]>,
+    depth_view: wgpu::TextureView,
     readback: wgpu::Buffer,
     row: [u32; 3],
+    /// Bytes of one frame's three images in `readback`.
+    frame_bytes: u64,
 }
 
 /// The renderer: a device, the sensor pipeline and reusable targets.
@@ -124,11 +129,15 @@ pub struct Renderer {
     pipeline: wgpu::RenderPipeline,
     camera_buf: wgpu::Buffer,
     camera_bg: wgpu::BindGroup,
+    camera_stride: u32,
     material_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     targets: Option<Targets>,
     unlit: bool,
 }
+
+/// The most poses one submission renders ([`Renderer::render_batch`] splits longer lists).
+pub const MAX_BATCH: usize = 16;
 
 const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_LIN: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
@@ -197,8 +206,8 @@ impl Renderer {
                 visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<CameraUniform>() as u64),
                 },
                 count: None,
             }],
@@ -279,22 +288,34 @@ impl Renderer {
             multiview_mask: None,
             cache: None,
         });
+        // One camera slot per pose of a batch, at the device's uniform offset alignment.
+        let camera_stride = (std::mem::size_of::<CameraUniform>() as u32)
+            .div_ceil(device.limits().min_uniform_buffer_offset_alignment)
+            * device.limits().min_uniform_buffer_offset_alignment;
         let camera_buf = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("camera"),
-            size: std::mem::size_of::<CameraUniform>() as u64,
+            size: camera_stride as u64 * MAX_BATCH as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let camera_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("camera"),
             layout: &camera_layout,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: camera_buf.as_entire_binding() }],
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &camera_buf,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<CameraUniform>() as u64),
+                }),
+            }],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             address_mode_u: wgpu::AddressMode::Repeat,
             address_mode_v: wgpu::AddressMode::Repeat,
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
             ..Default::default()
         });
         Ok(Self {
@@ -304,6 +325,7 @@ impl Renderer {
             pipeline,
             camera_buf,
             camera_bg,
+            camera_stride,
             material_layout,
             sampler,
             targets: None,
@@ -373,9 +395,20 @@ impl Renderer {
             .materials
             .iter()
             .map(|m| {
+                let textured = if m.base_color_texture.is_some() { 1.0 } else { 0.0 };
+                let uniform: [f32; 8] = [
+                    m.base_color[0],
+                    m.base_color[1],
+                    m.base_color[2],
+                    m.base_color[3],
+                    textured,
+                    0.0,
+                    0.0,
+                    0.0,
+                ];
                 let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("material"),
-                    contents: bytemuck::cast_slice(&m.base_color),
+                    contents: bytemuck::cast_slice(&uniform),
                     usage: wgpu::BufferUsages::UNIFORM,
                 });
                 let view = &textures[m.base_color_texture.unwrap_or(textures.len() - 1).min(textures.len() - 1)];
@@ -395,12 +428,13 @@ impl Renderer {
 
     fn texture(&self, t: &modnav_scene::Texture) -> wgpu::TextureView {
         use wgpu::util::DeviceExt;
+        let (levels, data) = mip_chain(t.width, t.height, &t.rgba8);
         let tex = self.device.create_texture_with_data(
             &self.queue,
             &wgpu::TextureDescriptor {
                 label: Some("base colour"),
                 size: wgpu::Extent3d { width: t.width, height: t.height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
+                mip_level_count: levels,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
                 format: wgpu::TextureFormat::Rgba8UnormSrgb,
@@ -408,17 +442,17 @@ impl Renderer {
                 view_formats: &[],
             },
             wgpu::util::TextureDataOrder::LayerMajor,
-            &t.rgba8,
+            &data,
         );
         tex.create_view(&Default::default())
     }
 
-    fn targets(&mut self, w: u32, h: u32) -> &Targets {
-        if self.targets.as_ref().is_none_or(|t| t.width != w || t.height != h) {
-            let mk = |format, usage| {
+    fn targets(&mut self, w: u32, h: u32, layers: u32) -> &Targets {
+        if self.targets.as_ref().is_none_or(|t| t.width != w || t.height != h || t.layers < layers) {
+            let mk = |format, usage, layers| {
                 self.device.create_texture(&wgpu::TextureDescriptor {
                     label: None,
-                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: layers },
                     mip_level_count: 1,
                     sample_count: 1,
                     dimension: wgpu::TextureDimension::D2,
@@ -429,21 +463,39 @@ impl Renderer {
             };
             let rt = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
             let row = [padded(w * 4), padded(w * 4), padded(w * 4)];
+            let frame_bytes = (row.iter().sum::<u32>() * h) as u64;
             let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("readback"),
-                size: (row.iter().sum::<u32>() * h) as u64,
+                size: frame_bytes * layers as u64,
                 usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
+            let (color, depth_lin, semantic) =
+                (mk(COLOR, rt, layers), mk(DEPTH_LIN, rt, layers), mk(SEMANTIC, rt, layers));
+            let layer_view = |t: &wgpu::Texture, i: u32| {
+                t.create_view(&wgpu::TextureViewDescriptor {
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: i,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            };
+            let views = (0..layers)
+                .map(|i| [layer_view(&color, i), layer_view(&depth_lin, i), layer_view(&semantic, i)])
+                .collect();
+            let depth = mk(wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::RENDER_ATTACHMENT, 1);
             self.targets = Some(Targets {
                 width: w,
                 height: h,
-                color: mk(COLOR, rt),
-                depth_lin: mk(DEPTH_LIN, rt),
-                semantic: mk(SEMANTIC, rt),
-                depth: mk(wgpu::TextureFormat::Depth32Float, wgpu::TextureUsages::RENDER_ATTACHMENT),
+                layers,
+                depth_view: depth.create_view(&Default::default()),
+                color,
+                depth_lin,
+                semantic,
+                views,
                 readback,
                 row,
+                frame_bytes,
             });
         }
         self.targets.as_ref().expect("targets")
@@ -463,101 +515,213 @@ impl Renderer {
         k: &Intrinsics,
         sensors: Sensors,
     ) -> Result<Frame, RenderError> {
-        let view = pose.matrix().inverse();
+        Ok(self.render_batch(scene, std::slice::from_ref(pose), k, sensors)?.remove(0))
+    }
+
+    /// Renders a batch of poses (several agents, or a pose sweep) with the same intrinsics: up to
+    /// [`MAX_BATCH`] poses per submission, each into its own layer of the targets, all read back
+    /// with one map; longer lists are split. Frames come back in pose order.
+    pub fn render_batch(
+        &mut self,
+        scene: &GpuScene,
+        poses: &[Pose],
+        k: &Intrinsics,
+        sensors: Sensors,
+    ) -> Result<Vec<Frame>, RenderError> {
+        let mut out = Vec::with_capacity(poses.len());
+        for chunk in poses.chunks(MAX_BATCH) {
+            self.render_chunk(scene, chunk, k, sensors, &mut out)?;
+        }
+        Ok(out)
+    }
+
+    fn render_chunk(
+        &mut self,
+        scene: &GpuScene,
+        poses: &[Pose],
+        k: &Intrinsics,
+        sensors: Sensors,
+        out: &mut Vec<Frame>,
+    ) -> Result<(), RenderError> {
         let proj =
             glam::camera::rh::proj::directx::perspective(k.vfov(), k.width as f32 / k.height as f32, k.near, k.far);
-        let cam = CameraUniform {
-            view_proj: (proj * view).to_cols_array_2d(),
-            view: view.to_cols_array_2d(),
-            flags: [if self.unlit { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
-        };
-        self.queue.write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&cam));
-        let (w, h) = (k.width, k.height);
-        self.targets(w, h);
-        let t = self.targets.as_ref().expect("targets");
-        let views = [&t.color, &t.depth_lin, &t.semantic].map(|x| x.create_view(&Default::default()));
-        let depth_view = t.depth.create_view(&Default::default());
-        let mut enc = self.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("sensors"),
-                color_attachments: &[
-                    attach(&views[0], wgpu::Color::BLACK),
-                    attach(&views[1], wgpu::Color::TRANSPARENT),
-                    attach(&views[2], wgpu::Color::TRANSPARENT),
-                ],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &self.camera_bg, &[]);
-            pass.set_vertex_buffer(0, scene.vertices.slice(..));
-            pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-            let vp = proj * view;
-            for d in &scene.draws {
-                if outside_frustum(&vp, d.min, d.max) {
-                    continue;
-                }
-                if let Some(bg) = scene.materials.get(d.material) {
-                    pass.set_bind_group(1, bg, &[]);
-                    pass.draw_indexed(d.first..d.first + d.count, 0, 0..1);
-                }
-            }
+        let stride = self.camera_stride as usize;
+        let mut cams = vec![0u8; stride * poses.len()];
+        let mut vps = Vec::with_capacity(poses.len());
+        for (i, pose) in poses.iter().enumerate() {
+            let view = pose.matrix().inverse();
+            let cam = CameraUniform {
+                view_proj: (proj * view).to_cols_array_2d(),
+                view: view.to_cols_array_2d(),
+                flags: [if self.unlit { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+            };
+            cams[i * stride..i * stride + std::mem::size_of::<CameraUniform>()]
+                .copy_from_slice(bytemuck::bytes_of(&cam));
+            vps.push(proj * view);
         }
-        let mut offset = 0u64;
+        self.queue.write_buffer(&self.camera_buf, 0, &cams);
+        let (w, h) = (k.width, k.height);
+        self.targets(w, h, poses.len() as u32);
+        let t = self.targets.as_ref().expect("targets");
+        let mut enc = self.device.create_command_encoder(&Default::default());
         let wanted = [sensors.rgb, sensors.depth, sensors.semantic];
-        for ((tex, row), want) in [&t.color, &t.depth_lin, &t.semantic].into_iter().zip(t.row).zip(wanted) {
-            if !want {
-                offset += (row * h) as u64;
-                continue;
+        for (i, vp) in vps.iter().enumerate() {
+            {
+                let v = &t.views[i];
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("sensors"),
+                    color_attachments: &[
+                        attach(&v[0], wgpu::Color::BLACK),
+                        attach(&v[1], wgpu::Color::TRANSPARENT),
+                        attach(&v[2], wgpu::Color::TRANSPARENT),
+                    ],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &t.depth_view,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &self.camera_bg, &[(i * stride) as u32]);
+                pass.set_vertex_buffer(0, scene.vertices.slice(..));
+                pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+                let mut bound = usize::MAX;
+                for d in &scene.draws {
+                    if outside_frustum(vp, d.min, d.max) {
+                        continue;
+                    }
+                    if let Some(bg) = scene.materials.get(d.material) {
+                        if bound != d.material {
+                            pass.set_bind_group(1, bg, &[]);
+                            bound = d.material;
+                        }
+                        pass.draw_indexed(d.first..d.first + d.count, 0, 0..1);
+                    }
+                }
             }
-            enc.copy_texture_to_buffer(
-                tex.as_image_copy(),
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &t.readback,
-                    layout: wgpu::TexelCopyBufferLayout { offset, bytes_per_row: Some(row), rows_per_image: Some(h) },
-                },
-                wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            );
-            offset += (row * h) as u64;
+            let mut offset = t.frame_bytes * i as u64;
+            for ((tex, row), want) in [&t.color, &t.depth_lin, &t.semantic].into_iter().zip(t.row).zip(wanted) {
+                if want {
+                    let mut src = tex.as_image_copy();
+                    src.origin.z = i as u32;
+                    enc.copy_texture_to_buffer(
+                        src,
+                        wgpu::TexelCopyBufferInfo {
+                            buffer: &t.readback,
+                            layout: wgpu::TexelCopyBufferLayout {
+                                offset,
+                                bytes_per_row: Some(row),
+                                rows_per_image: Some(h),
+                            },
+                        },
+                        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                    );
+                }
+                offset += (row * h) as u64;
+            }
         }
         self.queue.submit([enc.finish()]);
-        let slice = t.readback.slice(..);
+        let used = t.frame_bytes * poses.len() as u64;
+        let slice = t.readback.slice(..used);
         slice.map_async(wgpu::MapMode::Read, |_| {});
         self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Device(e.to_string()))?;
-        let frame = {
+        {
             let data = slice.get_mapped_range().map_err(|e| RenderError::Device(format!("readback: {e:?}")))?;
-            let rows = |k: usize| {
-                let base = t.row[..k].iter().map(|r| (r * h) as usize).sum::<usize>();
-                (base, t.row[k] as usize)
-            };
-            let (cb, cr) = rows(0);
-            let (db, dr) = rows(1);
-            let (sb, sr) = rows(2);
-            let mut rgb = Vec::with_capacity((w * h) as usize);
-            let mut depth = Vec::with_capacity((w * h) as usize);
-            let mut sem = Vec::with_capacity((w * h) as usize);
-            for y in 0..h as usize {
-                let c = &data[cb + y * cr..cb + y * cr + w as usize * 4];
-                rgb.extend(c.chunks_exact(4).map(|p| [p[0], p[1], p[2]]));
-                let d = &data[db + y * dr..db + y * dr + w as usize * 4];
-                depth.extend(d.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])));
-                let s = &data[sb + y * sr..sb + y * sr + w as usize * 4];
-                sem.extend(s.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])));
+            for i in 0..poses.len() {
+                let base = (t.frame_bytes * i as u64) as usize;
+                let at = |k: usize| base + t.row[..k].iter().map(|r| (r * h) as usize).sum::<usize>();
+                let (cb, db, sb) = (at(0), at(1), at(2));
+                let (cr, dr, sr) = (t.row[0] as usize, t.row[1] as usize, t.row[2] as usize);
+                let n = if sensors.rgb { (w * h) as usize } else { 0 };
+                let mut rgb = Vec::with_capacity(n);
+                let mut depth = Vec::with_capacity(if sensors.depth { (w * h) as usize } else { 0 });
+                let mut sem = Vec::with_capacity(if sensors.semantic { (w * h) as usize } else { 0 });
+                for y in 0..h as usize {
+                    if sensors.rgb {
+                        let c = &data[cb + y * cr..cb + y * cr + w as usize * 4];
+                        rgb.extend(c.chunks_exact(4).map(|p| [p[0], p[1], p[2]]));
+                    }
+                    if sensors.depth {
+                        let d = &data[db + y * dr..db + y * dr + w as usize * 4];
+                        depth.extend(d.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])));
+                    }
+                    if sensors.semantic {
+                        let s = &data[sb + y * sr..sb + y * sr + w as usize * 4];
+                        sem.extend(s.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])));
+                    }
+                }
+                let dims = |on: bool| if on { (w, h) } else { (0, 0) };
+                let ((rw, rh), (dw, dh), (sw, sh)) = (dims(sensors.rgb), dims(sensors.depth), dims(sensors.semantic));
+                out.push(Frame {
+                    rgb: Rgb8 { width: rw, height: rh, data: rgb },
+                    depth: DepthF32 { width: dw, height: dh, data: depth },
+                    semantic: SemanticU32 { width: sw, height: sh, data: sem },
+                });
             }
-            Frame {
-                rgb: Rgb8 { width: w, height: h, data: rgb },
-                depth: DepthF32 { width: w, height: h, data: depth },
-                semantic: SemanticU32 { width: w, height: h, data: sem },
-            }
-        };
+        }
         t.readback.unmap();
-        Ok(frame)
+        Ok(())
+    }
+}
+
+/// The full mip chain of an sRGB RGBA8 image (2×2 box filter in linear light, alpha linear),
+/// level 0 first, as one buffer; returns the level count.
+pub fn mip_chain(width: u32, height: u32, rgba: &[u8]) -> (u32, Vec<u8>) {
+    let to_lin: Vec<f32> = (0..256).map(|v| modnav_core::srgb_to_linear(v as f32 / 255.0)).collect();
+    let levels = 32 - width.max(height).max(1).leading_zeros();
+    let mut out = rgba.to_vec();
+    let (mut w, mut h) = (width as usize, height as usize);
+    let mut prev: Vec<u8> = rgba.to_vec();
+    for _ in 1..levels {
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        let mut next = vec![0u8; nw * nh * 4];
+        for y in 0..nh {
+            for x in 0..nw {
+                let mut acc = [0f32; 4];
+                let mut n = 0.0;
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    let (sx, sy) = ((2 * x + dx).min(w - 1), (2 * y + dy).min(h - 1));
+                    let p = &prev[(sy * w + sx) * 4..(sy * w + sx) * 4 + 4];
+                    for c in 0..3 {
+                        acc[c] += to_lin[p[c] as usize];
+                    }
+                    acc[3] += p[3] as f32 / 255.0;
+                    n += 1.0;
+                }
+                let o = &mut next[(y * nw + x) * 4..(y * nw + x) * 4 + 4];
+                for c in 0..3 {
+                    o[c] = (modnav_core::linear_to_srgb(acc[c] / n) * 255.0).round().clamp(0.0, 255.0) as u8;
+                }
+                o[3] = (acc[3] / n * 255.0).round().clamp(0.0, 255.0) as u8;
+            }
+        }
+        out.extend_from_slice(&next);
+        prev = next;
+        (w, h) = (nw, nh);
+    }
+    (levels, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mip_chain_levels_and_linear_light_average() {
+        // 2×2 black/white: level 1 is the linear mean 0.5, sRGB 188; 8×4 has 4 levels.
+        let px = [[0u8, 0, 0, 255], [255, 255, 255, 255], [255, 255, 255, 255], [0, 0, 0, 255]];
+        let (n, data) = mip_chain(2, 2, &px.concat());
+        assert_eq!(n, 2);
+        assert_eq!(&data[16..20], &[188, 188, 188, 255]);
+        let (n, data) = mip_chain(8, 4, &[9u8; 8 * 4 * 4]);
+        assert_eq!(n, 4);
+        assert_eq!(data.len(), (32 + 8 + 2 + 1) * 4);
+        assert!(data.iter().all(|v| *v == 9), "a flat image stays flat");
     }
 }

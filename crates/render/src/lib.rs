@@ -5,7 +5,7 @@
 pub mod gpu;
 pub mod raycast;
 
-pub use gpu::{Backend, Frame, GpuScene, Renderer, Sensors};
+pub use gpu::{mip_chain, Backend, Frame, GpuScene, Renderer, Sensors, MAX_BATCH};
 pub use raycast::RaycastSensor;
 
 /// Why rendering failed.

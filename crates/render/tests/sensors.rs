@@ -219,3 +219,78 @@ fn depth_and_semantic_agree_with_the_ray_cast_reference_on_a_generated_scene() {
     assert!(median < 0.01 && within >= 0.99, "median {median} m, {:.2} % within 2 cm ({})", within * 100.0, r.adapter);
     assert!(sem >= 0.99, "semantic agreement {:.2} %", sem * 100.0);
 }
+
+#[test]
+fn a_batch_renders_exactly_what_single_renders_do() {
+    let Some(mut r) = renderer() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let g = modnav_scene::synth::generate(
+        &modnav_scene::synth::GenOptions { seed: 5, rooms: 3, floors: 1, detail: 1 },
+        dir.path(),
+    )
+    .unwrap();
+    let s = modnav_scene::load_scene(&g.scene_instance, None).unwrap();
+    let gpu = r.upload(&s);
+    let k = Intrinsics::from_hfov_deg(96, 72, 79.0).unwrap();
+    let c = s.bounds().center();
+    // More poses than one submission holds, so the batch is split.
+    let poses: Vec<Pose> = (0..modnav_render::MAX_BATCH + 4)
+        .map(|i| Pose::new(Vec3::new(c.x, 0.9, c.z), Quat::from_rotation_y(i as f32 * 0.37)))
+        .collect();
+    let batch = r.render_batch(&gpu, &poses, &k, modnav_render::Sensors::ALL).unwrap();
+    assert_eq!(batch.len(), poses.len());
+    for (p, b) in poses.iter().zip(&batch) {
+        let one = r.render(&gpu, p, &k).unwrap();
+        assert_eq!(b.rgb, one.rgb);
+        assert_eq!(b.depth, one.depth);
+        assert_eq!(b.semantic, one.semantic);
+    }
+    // Only what is asked for is read back.
+    let d = r.render_batch(&gpu, &poses[..2], &k, modnav_render::Sensors { rgb: false, depth: true, semantic: false });
+    let d = d.unwrap();
+    assert_eq!((d[1].rgb.width, d[1].depth.width, d[1].semantic.width), (0, 96, 0));
+    assert_eq!(d[1].depth, batch[1].depth);
+}
+
+#[test]
+fn mipmaps_average_a_minified_checker_to_linear_mid_grey() {
+    let Some(mut r) = renderer() else { return };
+    r.set_unlit(true);
+    // A 256×256 one-texel black/white checker on a 2×2 m quad 15.3 m away: it covers ~16.7×16.7
+    // pixels at 256²/90°, ~15 texels per pixel at a non-integer ratio. Mipmapped sampling averages
+    // in linear light, so every pixel reads ≈ sRGB 188 (linear 0.5); without mipmaps the pixel
+    // centres fall anywhere between texels and read black, white or grey (measured: sd 26).
+    let tex = Texture {
+        name: "fine".into(),
+        width: 256,
+        height: 256,
+        rgba8: (0..256 * 256)
+            .flat_map(|i| if (i % 256 + i / 256) % 2 == 0 { [0u8, 0, 0, 255] } else { [255; 4] })
+            .collect(),
+    };
+    let mat = Material { name: "c".into(), base_color: [1.0; 4], base_color_texture: Some(0), double_sided: true };
+    let z = -15.3;
+    let q = MeshBuilder {
+        positions: vec![
+            Vec3::new(-1.0, 1.0, z),
+            Vec3::new(1.0, 1.0, z),
+            Vec3::new(1.0, -1.0, z),
+            Vec3::new(-1.0, -1.0, z),
+        ],
+        normals: vec![Vec3::Z; 4],
+        uvs: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)],
+        indices: vec![0, 3, 2, 0, 2, 1],
+    };
+    let s = scene(vec![(q, 0, None)], vec![mat], vec![tex]);
+    let gpu = r.upload(&s);
+    let k = Intrinsics::from_hfov_deg(256, 256, 90.0).unwrap();
+    let f = r.render(&gpu, &Pose::IDENTITY, &k).unwrap();
+    // Inner pixels of the quad (it spans 128 ± 8.4: f = 128 px, half-size 1 m at 15.3 m).
+    let v: Vec<f32> = (122..134)
+        .flat_map(|y| (122..134).map(move |x| (x, y)))
+        .map(|(x, y)| f.rgb.get(x, y).unwrap()[0] as f32)
+        .collect();
+    let mean = v.iter().sum::<f32>() / v.len() as f32;
+    let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / v.len() as f32).sqrt();
+    assert!((mean - 188.0).abs() < 6.0 && sd < 6.0, "mean {mean}, sd {sd}");
+}

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what modnav needs on a fresh Debian/Ubuntu machine, idempotently:
-#   - Mesa's software Vulkan driver (lavapipe) via apt, when no Vulkan driver is present;
+#   - Mesa's software Vulkan driver (lavapipe) via apt, when no Vulkan driver is present, and Mesa's
+#     EGL/GL (llvmpipe, for `--backend gl`) when missing;
 #   - node/npm and python3/pip via apt when missing;
 #   - ONNX Runtime's libonnxruntime.so from the PyPI wheel onnxruntime==1.32.0 into .tools/onnxruntime/;
 #   - npm tools into .tools/npm/: gltfpack (HSSD-style compression for tests), gltf-validator (Khronos),
@@ -15,6 +16,8 @@ command -v cargo >/dev/null || { say "cargo not found: install Rust with rustup 
 pkgs=()
 ls /usr/share/vulkan/icd.d/*.json >/dev/null 2>&1 || pkgs+=(mesa-vulkan-drivers libvulkan1)
 [ -e /usr/lib/x86_64-linux-gnu/libvulkan.so.1 ] || [ -e /usr/lib/aarch64-linux-gnu/libvulkan.so.1 ] || pkgs+=(libvulkan1)
+# Mesa's GL through EGL (llvmpipe), the `--backend gl` sensors (faster than lavapipe on a CPU).
+ls /usr/lib/*-linux-gnu/libEGL_mesa.so.0 >/dev/null 2>&1 || pkgs+=(libegl1 libegl-mesa0 libgl1-mesa-dri)
 command -v node >/dev/null || pkgs+=(nodejs)
 command -v npm >/dev/null || pkgs+=(npm)
 command -v python3 >/dev/null || pkgs+=(python3)

@@ -9,6 +9,8 @@ export MODNAV_REQUIRE_TOOLS=1
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 cargo test --workspace 2>&1 | tee target/test-output.txt
+# The sensor tests again on wgpu's GL backend (llvmpipe through EGL; the default is Vulkan).
+MODNAV_BACKEND=gl cargo test -p modnav_render --test sensors 2>&1 | tee -a target/test-output.txt
 # One closing line for CI readers.
 python3 - <<'PY'
 import re

@@ -53,8 +53,7 @@ struct FragOut {
     @location(2) semantic: u32,
 };
 
-@fragment
-fn fs_main(in: VertexOut) -> FragOut {
+fn shade(in: VertexOut) -> FragOut {
     var out: FragOut;
     // A uniform branch (the flag is a uniform), so the implicit-derivative sample stays legal.
     var albedo = material.base_color;
@@ -69,5 +68,28 @@ fn fs_main(in: VertexOut) -> FragOut {
     out.color = vec4<f32>(albedo.rgb * shade, 1.0);
     out.depth = in.view_z;
     out.semantic = in.instance;
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOut) -> FragOut {
+    return shade(in);
+}
+
+// Where R32Float is not renderable (wgpu's GL backend), depth goes to an R32Uint target as the
+// f32's bits: the same bytes read back, no precision lost.
+struct FragOutBits {
+    @location(0) color: vec4<f32>,
+    @location(1) depth: u32,
+    @location(2) semantic: u32,
+};
+
+@fragment
+fn fs_main_bits(in: VertexOut) -> FragOutBits {
+    let o = shade(in);
+    var out: FragOutBits;
+    out.color = o.color;
+    out.depth = bitcast<u32>(o.depth);
+    out.semantic = o.semantic;
     return out;
 }

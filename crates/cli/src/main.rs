@@ -19,6 +19,10 @@ struct Cli {
     /// Log filter (e.g. `info`, `modnav_scene=debug`); also read from RUST_LOG.
     #[arg(long, global = true, default_value = "warn")]
     log: String,
+    /// Graphics backend of the sensors: auto (a GPU, else lavapipe; GL only without Vulkan),
+    /// vulkan or gl (llvmpipe: faster than lavapipe on CPU-only machines); overrides MODNAV_BACKEND.
+    #[arg(long, global = true)]
+    backend: Option<String>,
     #[command(subcommand)]
     command: Command,
 }
@@ -116,6 +120,15 @@ fn parse4(s: &str) -> Result<[f32; 4], String> {
 
 fn main() {
     let cli = Cli::parse();
+    if let Some(b) = &cli.backend {
+        match modnav_render::Backend::parse(b) {
+            Ok(b) => b.choose(),
+            Err(e) => {
+                eprintln!("error: --backend: {e}");
+                std::process::exit(2);
+            }
+        }
+    }
     let filter = std::env::var("RUST_LOG").unwrap_or(cli.log.clone());
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::new(filter))

@@ -34,14 +34,31 @@ pub enum Backend {
     Gl,
 }
 
+static CHOSEN: std::sync::OnceLock<Backend> = std::sync::OnceLock::new();
+
 impl Backend {
-    /// Reads `MODNAV_BACKEND` (`vulkan`, `gl`, `auto`); `Auto` when unset.
+    /// The backend for this process: the one [`Backend::choose`] set (the CLI's `--backend`), else
+    /// `MODNAV_BACKEND` (`vulkan`, `gl`, `auto`), else `Auto`.
     pub fn from_env() -> Self {
-        match std::env::var("MODNAV_BACKEND").unwrap_or_default().to_ascii_lowercase().as_str() {
-            "vulkan" | "vk" => Backend::Vulkan,
-            "gl" | "gles" | "opengl" => Backend::Gl,
-            _ => Backend::Auto,
+        if let Some(b) = CHOSEN.get() {
+            return *b;
         }
+        Self::parse(&std::env::var("MODNAV_BACKEND").unwrap_or_default()).unwrap_or(Backend::Auto)
+    }
+
+    /// `auto`, `vulkan` (`vk`) or `gl` (`gles`, `opengl`); empty is `auto`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "" | "auto" => Ok(Backend::Auto),
+            "vulkan" | "vk" => Ok(Backend::Vulkan),
+            "gl" | "gles" | "opengl" => Ok(Backend::Gl),
+            o => Err(format!("unknown backend `{o}` (expected auto, vulkan or gl)")),
+        }
+    }
+
+    /// Fixes the backend every later [`Backend::from_env`] returns (first call wins).
+    pub fn choose(self) {
+        let _ = CHOSEN.set(self);
     }
 }
 
@@ -102,6 +119,7 @@ pub struct GpuScene {
     indices: wgpu::Buffer,
     draws: Vec<Draw>,
     materials: Vec<wgpu::BindGroup>,
+    double_sided: Vec<bool>,
 }
 
 struct Targets {
@@ -127,6 +145,8 @@ pub struct Renderer {
     /// The adapter in use, e.g. `Vulkan Cpu 'llvmpipe (LLVM 15.0.6, 256 bits)'`.
     pub adapter: String,
     pipeline: wgpu::RenderPipeline,
+    pipeline_culled: wgpu::RenderPipeline,
+    depth_format: wgpu::TextureFormat,
     camera_buf: wgpu::Buffer,
     camera_bg: wgpu::BindGroup,
     camera_stride: u32,
@@ -141,6 +161,8 @@ pub const MAX_BATCH: usize = 16;
 
 const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_LIN: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+/// The depth target where R32Float cannot be rendered to (wgpu's GL backend): the f32's bits.
+const DEPTH_BITS: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 const SEMANTIC: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
 fn attach(view: &wgpu::TextureView, c: wgpu::Color) -> Option<wgpu::RenderPassColorAttachment<'_>> {
@@ -195,6 +217,10 @@ impl Renderer {
             ..Default::default()
         }))
         .map_err(|e| RenderError::NoAdapter(format!("device on {adapter_name}: {e}")))?;
+        let renderable = |f: wgpu::TextureFormat| {
+            adapter.get_texture_format_features(f).allowed_usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+        };
+        let depth_format = if renderable(DEPTH_LIN) { DEPTH_LIN } else { DEPTH_BITS };
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sensors.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/sensors.wgsl").into()),
@@ -253,41 +279,55 @@ impl Renderer {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Uint32],
         };
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("sensors"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                buffers: &[Some(vertex_layout)],
-                compilation_options: Default::default(),
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                targets: &[
-                    Some(wgpu::ColorTargetState { format: COLOR, blend: None, write_mask: wgpu::ColorWrites::ALL }),
-                    Some(wgpu::ColorTargetState { format: DEPTH_LIN, blend: None, write_mask: wgpu::ColorWrites::ALL }),
-                    Some(wgpu::ColorTargetState { format: SEMANTIC, blend: None, write_mask: wgpu::ColorWrites::ALL }),
-                ],
-                compilation_options: Default::default(),
-            }),
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: wgpu::TextureFormat::Depth32Float,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            multiview_mask: None,
-            cache: None,
-        });
+        let make = |cull_mode| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("sensors"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    buffers: &[Some(vertex_layout.clone())],
+                    compilation_options: Default::default(),
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(if depth_format == DEPTH_LIN { "fs_main" } else { "fs_main_bits" }),
+                    targets: &[
+                        Some(wgpu::ColorTargetState { format: COLOR, blend: None, write_mask: wgpu::ColorWrites::ALL }),
+                        Some(wgpu::ColorTargetState {
+                            format: depth_format,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        }),
+                        Some(wgpu::ColorTargetState {
+                            format: SEMANTIC,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        }),
+                    ],
+                    compilation_options: Default::default(),
+                }),
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: wgpu::TextureFormat::Depth32Float,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        // Single-sided materials (glTF's default, OBJ's) cull back faces; double-sided ones do not.
+        let pipeline = make(None);
+        let pipeline_culled = make(Some(wgpu::Face::Back));
         // One camera slot per pose of a batch, at the device's uniform offset alignment.
         let camera_stride = (std::mem::size_of::<CameraUniform>() as u32)
             .div_ceil(device.limits().min_uniform_buffer_offset_alignment)
@@ -323,6 +363,8 @@ impl Renderer {
             queue,
             adapter: adapter_name,
             pipeline,
+            pipeline_culled,
+            depth_format,
             camera_buf,
             camera_bg,
             camera_stride,
@@ -396,16 +438,8 @@ impl Renderer {
             .iter()
             .map(|m| {
                 let textured = if m.base_color_texture.is_some() { 1.0 } else { 0.0 };
-                let uniform: [f32; 8] = [
-                    m.base_color[0],
-                    m.base_color[1],
-                    m.base_color[2],
-                    m.base_color[3],
-                    textured,
-                    0.0,
-                    0.0,
-                    0.0,
-                ];
+                let uniform: [f32; 8] =
+                    [m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3], textured, 0.0, 0.0, 0.0];
                 let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("material"),
                     contents: bytemuck::cast_slice(&uniform),
@@ -423,7 +457,8 @@ impl Renderer {
                 })
             })
             .collect();
-        GpuScene { vertices: vbuf, indices: ibuf, draws, materials }
+        let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
+        GpuScene { vertices: vbuf, indices: ibuf, draws, materials, double_sided }
     }
 
     fn texture(&self, t: &modnav_scene::Texture) -> wgpu::TextureView {
@@ -471,7 +506,7 @@ impl Renderer {
                 mapped_at_creation: false,
             });
             let (color, depth_lin, semantic) =
-                (mk(COLOR, rt, layers), mk(DEPTH_LIN, rt, layers), mk(SEMANTIC, rt, layers));
+                (mk(COLOR, rt, layers), mk(self.depth_format, rt, layers), mk(SEMANTIC, rt, layers));
             let layer_view = |t: &wgpu::Texture, i: u32| {
                 t.create_view(&wgpu::TextureViewDescriptor {
                     dimension: Some(wgpu::TextureViewDimension::D2),
@@ -587,16 +622,20 @@ impl Renderer {
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &self.camera_bg, &[(i * stride) as u32]);
                 pass.set_vertex_buffer(0, scene.vertices.slice(..));
                 pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-                let mut bound = usize::MAX;
+                let (mut bound, mut culled) = (usize::MAX, None);
                 for d in &scene.draws {
                     if outside_frustum(vp, d.min, d.max) {
                         continue;
                     }
                     if let Some(bg) = scene.materials.get(d.material) {
+                        let cull = !scene.double_sided.get(d.material).copied().unwrap_or(true);
+                        if culled != Some(cull) {
+                            pass.set_pipeline(if cull { &self.pipeline_culled } else { &self.pipeline });
+                            culled = Some(cull);
+                        }
                         if bound != d.material {
                             pass.set_bind_group(1, bg, &[]);
                             bound = d.material;

@@ -10,7 +10,8 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 cargo test --workspace 2>&1 | tee target/test-output.txt
 # The sensor tests again on wgpu's GL backend (llvmpipe through EGL; the default is Vulkan).
-MODNAV_BACKEND=gl cargo test -p modnav_render --test sensors 2>&1 | tee -a target/test-output.txt
+# (--workspace keeps the feature set of the run above, so nothing is rebuilt.)
+MODNAV_BACKEND=gl cargo test --workspace --test sensors 2>&1 | tee -a target/test-output.txt
 # One closing line for CI readers.
 python3 - <<'PY'
 import re

@@ -54,6 +54,37 @@ fn scene(parts: Vec<(MeshBuilder, usize, Option<u32>)>, materials: Vec<Material>
     s
 }
 
+/// A generated single-floor apartment (written to a temporary folder and loaded back).
+fn generated(seed: u64, rooms: u32) -> Scene {
+    let dir = tempfile::tempdir().unwrap();
+    let g = modnav_scene::synth::generate(
+        &modnav_scene::synth::GenOptions { seed, rooms, floors: 1, detail: 1 },
+        dir.path(),
+    )
+    .unwrap();
+    modnav_scene::load_scene(&g.scene_instance, None).unwrap()
+}
+
+/// A 2×2 m quad at depth `z` facing the camera, UV (0,0) at its top-left corner (x = −1, y = +1),
+/// rendered from the origin at 256²/90°.
+fn render_textured_quad(r: &mut Renderer, z: f32, mat: Material, tex: Texture) -> modnav_render::Frame {
+    let q = MeshBuilder {
+        positions: vec![
+            Vec3::new(-1.0, 1.0, z),
+            Vec3::new(1.0, 1.0, z),
+            Vec3::new(1.0, -1.0, z),
+            Vec3::new(-1.0, -1.0, z),
+        ],
+        normals: vec![Vec3::Z; 4],
+        uvs: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)],
+        indices: vec![0, 3, 2, 0, 2, 1],
+    };
+    let s = scene(vec![(q, 0, None)], vec![mat], vec![tex]);
+    let gpu = r.upload(&s);
+    let k = Intrinsics::from_hfov_deg(256, 256, 90.0).unwrap();
+    r.render(&gpu, &Pose::IDENTITY, &k).unwrap()
+}
+
 fn grey() -> Vec<Material> {
     vec![Material::default()]
 }
@@ -138,22 +169,8 @@ fn srgb_mid_grey_and_checker_orientation() {
         rgba8: (0..64).flat_map(|i| quadrant(i % 8, i / 8)).collect(),
     };
     let mat = Material { name: "c".into(), base_color: [1.0; 4], base_color_texture: Some(0), double_sided: true };
-    // A 2×2 m quad at z = −2 facing the camera, UV (0,0) at its top-left corner (x = −1, y = +1).
-    let q = MeshBuilder {
-        positions: vec![
-            Vec3::new(-1.0, 1.0, -2.0),
-            Vec3::new(1.0, 1.0, -2.0),
-            Vec3::new(1.0, -1.0, -2.0),
-            Vec3::new(-1.0, -1.0, -2.0),
-        ],
-        normals: vec![Vec3::Z; 4],
-        uvs: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)],
-        indices: vec![0, 3, 2, 0, 2, 1],
-    };
-    let s = scene(vec![(q, 0, None)], vec![mat], vec![tex]);
-    let gpu = r.upload(&s);
-    let k = Intrinsics::from_hfov_deg(256, 256, 90.0).unwrap();
-    let f = r.render(&gpu, &Pose::IDENTITY, &k).unwrap();
+    // The quad at z = −2.
+    let f = render_textured_quad(&mut r, -2.0, mat, tex);
     // The quad spans pixels 64..192; the quadrant centres sit at pixels 96 and 160.
     let at = |x, y| *f.rgb.get(x, y).unwrap();
     let close = |a: [u8; 3], b: [u8; 3]| a.iter().zip(b).all(|(x, y)| (*x as i32 - y as i32).abs() <= 2);
@@ -166,13 +183,7 @@ fn srgb_mid_grey_and_checker_orientation() {
 #[test]
 fn depth_and_semantic_agree_with_the_ray_cast_reference_on_a_generated_scene() {
     let Some(mut r) = renderer() else { return };
-    let dir = tempfile::tempdir().unwrap();
-    let g = modnav_scene::synth::generate(
-        &modnav_scene::synth::GenOptions { seed: 4, rooms: 4, floors: 1, detail: 1 },
-        dir.path(),
-    )
-    .unwrap();
-    let s = modnav_scene::load_scene(&g.scene_instance, None).unwrap();
+    let s = generated(4, 4);
     let gpu = r.upload(&s);
     let reference = RaycastSensor::new(&s).unwrap();
     let k = Intrinsics::from_hfov_deg(160, 120, 79.0).unwrap();
@@ -223,13 +234,7 @@ fn depth_and_semantic_agree_with_the_ray_cast_reference_on_a_generated_scene() {
 #[test]
 fn a_batch_renders_exactly_what_single_renders_do() {
     let Some(mut r) = renderer() else { return };
-    let dir = tempfile::tempdir().unwrap();
-    let g = modnav_scene::synth::generate(
-        &modnav_scene::synth::GenOptions { seed: 5, rooms: 3, floors: 1, detail: 1 },
-        dir.path(),
-    )
-    .unwrap();
-    let s = modnav_scene::load_scene(&g.scene_instance, None).unwrap();
+    let s = generated(5, 3);
     let gpu = r.upload(&s);
     let k = Intrinsics::from_hfov_deg(96, 72, 79.0).unwrap();
     let c = s.bounds().center();
@@ -270,21 +275,7 @@ fn mipmaps_average_a_minified_checker_to_linear_mid_grey() {
     };
     let mat = Material { name: "c".into(), base_color: [1.0; 4], base_color_texture: Some(0), double_sided: true };
     let z = -15.3;
-    let q = MeshBuilder {
-        positions: vec![
-            Vec3::new(-1.0, 1.0, z),
-            Vec3::new(1.0, 1.0, z),
-            Vec3::new(1.0, -1.0, z),
-            Vec3::new(-1.0, -1.0, z),
-        ],
-        normals: vec![Vec3::Z; 4],
-        uvs: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)],
-        indices: vec![0, 3, 2, 0, 2, 1],
-    };
-    let s = scene(vec![(q, 0, None)], vec![mat], vec![tex]);
-    let gpu = r.upload(&s);
-    let k = Intrinsics::from_hfov_deg(256, 256, 90.0).unwrap();
-    let f = r.render(&gpu, &Pose::IDENTITY, &k).unwrap();
+    let f = render_textured_quad(&mut r, z, mat, tex);
     // Inner pixels of the quad (it spans 128 ± 8.4: f = 128 px, half-size 1 m at 15.3 m).
     let v: Vec<f32> = (122..134)
         .flat_map(|y| (122..134).map(move |x| (x, y)))

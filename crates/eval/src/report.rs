@@ -171,13 +171,10 @@ pub fn at_distances(results: &[EpisodeResult], distances: &[f32]) -> Vec<AtDista
             let ok =
                 |r: &EpisodeResult| r.stop_called == Some(true) && r.distance_to_goal.is_some_and(|d| d < t as f64);
             let k = dynamic.iter().filter(|r| ok(r)).count();
+            // An unreachable goal (d0 recorded as null) is infinite d0: SPL 0, as the simulator's.
             let spl: Vec<f64> = dynamic
                 .iter()
-                .map(|r| match (ok(r), r.d0) {
-                    (true, Some(d0)) if d0 > 0.0 => d0 / d0.max(r.path_length),
-                    (true, Some(_)) => 1.0,
-                    _ => 0.0,
-                })
+                .map(|r| modnav_sim::metrics::spl_f64(ok(r), r.d0.unwrap_or(f64::INFINITY), r.path_length))
                 .collect();
             AtDistance { distance: t, success: MeanCi::wilson(k, dynamic.len()), spl: MeanCi::normal(&spl) }
         })
@@ -464,6 +461,14 @@ mod tests {
         assert_eq!(a.iter().map(|x| x.success.mean).collect::<Vec<_>>(), vec![0.0, 1.0 / 3.0, 2.0 / 3.0]);
         assert!((a[1].spl.mean - 0.8 / 3.0).abs() < 1e-12);
         assert!((a[2].spl.mean - 1.8 / 3.0).abs() < 1e-12);
+        // Started on the goal (d0 = 0), walked 1 m and came back: habitat-lab's 0 / max(0, 1) = 0;
+        // standing still there is the module's guard, 1. An unreachable goal (d0 null) is 0.
+        let walked = at_distances(&[r(0.0, true, 0.0, 1.0)], &[0.1]);
+        let stood = at_distances(&[r(0.0, true, 0.0, 0.0)], &[0.1]);
+        assert_eq!((walked[0].success.mean, walked[0].spl.mean, stood[0].spl.mean), (1.0, 0.0, 1.0));
+        let mut unreachable = r(0.05, true, 1.0, 1.0);
+        unreachable.d0 = None;
+        assert_eq!(at_distances(&[unreachable], &[0.1])[0].spl.mean, 0.0);
     }
 
     #[test]

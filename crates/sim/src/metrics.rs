@@ -48,6 +48,12 @@ fn allclose(a: Vec3, b: Vec3) -> bool {
 
 /// SPL for one episode: `success · d0 / max(d0, L)` (with the guards in the module docs).
 pub fn spl(success: bool, d0: f32, path_length: f32) -> f32 {
+    // f32 operands divided in f64 and rounded back give the f32 quotient exactly.
+    spl_f64(success, d0 as f64, path_length as f64) as f32
+}
+
+/// [`spl`] in f64, for results read back from files (the same rule and guards).
+pub fn spl_f64(success: bool, d0: f64, path_length: f64) -> f64 {
     if !success || !d0.is_finite() {
         return 0.0;
     }
@@ -59,10 +65,11 @@ pub fn soft_spl(d_t: f32, d0: f32, path_length: f32) -> f32 {
     if !d0.is_finite() || d0 <= 0.0 {
         return 0.0;
     }
-    (1.0 - d_t / d0).max(0.0) * ratio(d0, path_length)
+    (1.0 - d_t / d0).max(0.0) * ratio(d0 as f64, path_length as f64) as f32
 }
 
-fn ratio(d0: f32, l: f32) -> f32 {
+/// `d0 / max(d0, L)`, 1 when both are 0 (one division: the f32 callers get the f32 quotient).
+fn ratio(d0: f64, l: f64) -> f64 {
     let m = d0.max(l);
     if m > 0.0 {
         d0 / m

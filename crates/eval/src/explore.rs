@@ -392,18 +392,16 @@ impl Policy for ExplorePolicy {
         self.timing = PolicyTiming::default();
         self.setup_error = None;
         self.query = None;
-        {
-            match self.setup_query(spec, sim) {
-                Ok(q) => {
-                    if let Some(g) = &mut self.grid {
-                        if let Err(e) = g.set_query(q.clone()) {
-                            self.setup_error = Some(e.to_string());
-                        }
+        match self.setup_query(spec, sim) {
+            Ok(q) => {
+                if let Some(g) = &mut self.grid {
+                    if let Err(e) = g.set_query(q.clone()) {
+                        self.setup_error = Some(e.to_string());
                     }
-                    self.query = Some(q);
                 }
-                Err(e) => self.setup_error = Some(e),
+                self.query = Some(q);
             }
+            Err(e) => self.setup_error = Some(e),
         }
     }
 

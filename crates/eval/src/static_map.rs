@@ -17,7 +17,7 @@ use modnav_core::{MapPose, Pose};
 use modnav_embed::Encoder;
 use modnav_map::embedding::{EmbeddingGridConfig, EmbeddingGridMap, Query};
 use modnav_map::geometry::{CameraPose, SensorSpec};
-use modnav_map::interface::{GoalScorer, Mapper, Payload, Queryable};
+use modnav_map::interface::{Mapper, Payload};
 use modnav_sim::Simulator;
 use serde::{Deserialize, Serialize};
 
@@ -132,9 +132,7 @@ impl SceneMap {
     pub fn predict(&self, query: &Query, k: usize) -> Result<Vec<(Vec3, f32)>, String> {
         let mut all = Vec::new();
         for f in &self.floors {
-            let mut g = f.grid.clone();
-            g.set_query(query.clone()).map_err(|e| e.to_string())?;
-            for (_, (x, y), s) in g.top_k(k) {
+            for (_, (x, y), s) in f.grid.top_k_for(query, k).map_err(|e| e.to_string())? {
                 all.push((MapPose::point_to_world(Vec3::new(x, y, 0.0), &f.anchor), s));
             }
         }
@@ -153,9 +151,8 @@ impl SceneMap {
         predictions: &[Vec3],
     ) -> Result<modnav_core::Rgb8, String> {
         let f = self.floors.get(floor).ok_or_else(|| format!("no floor {floor}"))?;
-        let mut g = f.grid.clone();
-        g.set_query(query.clone()).map_err(|e| e.to_string())?;
-        let scores = g.scores();
+        f.grid.check_query(query).map_err(|e| e.to_string())?;
+        let scores = f.grid.scores_for(query);
         let cells = f.grid.config().cells;
         let (lo, hi) = scores.iter().fold((f32::MAX, f32::MIN), |(a, b), (_, s)| (a.min(*s), b.max(*s)));
         let fine = modnav_map::grid::GridSpec::centred(0.1, 60.0, modnav_map::grid::Centring::Corner);

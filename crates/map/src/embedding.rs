@@ -70,6 +70,9 @@ pub struct Query {
     pub reduction: Reduction,
 }
 
+/// Ranked cells: `(cell, metric centre, score)`, best first.
+pub type Ranked = Vec<(Cell, (f32, f32), f32)>;
+
 /// How a frontier (or any place) is scored from the grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -414,8 +417,45 @@ impl EmbeddingGridMap {
 
     /// Per-cell scores for the current query (empty without a query).
     pub fn scores(&self) -> Vec<(Cell, f32)> {
-        let Some(q) = &self.query else { return Vec::new() };
-        self.cells.iter().map(|(c, e)| (*c, score(q, &e.emb))).collect()
+        self.query.as_ref().map(|q| self.scores_for(q)).unwrap_or_default()
+    }
+
+    /// Per-cell scores for `query` (checked as [`Queryable::set_query`] checks it), leaving the
+    /// map's own query alone: one map answers many queries without being copied.
+    pub fn scores_for(&self, query: &Query) -> Vec<(Cell, f32)> {
+        self.cells.iter().map(|(c, e)| (*c, score(query, &e.emb))).collect()
+    }
+
+    /// [`GoalScorer::top_k`] for `query` without setting it.
+    pub fn top_k_for(&self, query: &Query, k: usize) -> Result<Ranked, MapError> {
+        self.check_query(query)?;
+        Ok(self.ranked(self.scores_for(query), k))
+    }
+
+    /// The `k` best of `scores`: score descending, ties by cell ascending, with metric centres.
+    fn ranked(&self, mut s: Vec<(Cell, f32)>, k: usize) -> Ranked {
+        s.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        s.into_iter().take(k).map(|(c, v)| (c, self.cfg.cells.center(c), v)).collect()
+    }
+
+    /// Whether `query` has the vectors its mode needs, all of the map's dimension.
+    pub fn check_query(&self, query: &Query) -> Result<(), MapError> {
+        let need_text = matches!(query.mode, QueryMode::Text | QueryMode::Both) || query.reduction == Reduction::Hybrid;
+        let need_images =
+            matches!(query.mode, QueryMode::Image | QueryMode::Both) || query.reduction == Reduction::Hybrid;
+        if need_text && query.text.is_none() {
+            return Err(MapError::Query("this mode needs a text embedding".into()));
+        }
+        if need_images && query.images.is_empty() {
+            return Err(MapError::Query("this mode needs at least one image embedding".into()));
+        }
+        let dims: Vec<usize> = query.text.iter().map(|t| t.len()).chain(query.images.iter().map(|i| i.len())).collect();
+        if let Some(d) = self.dim.or(dims.first().copied()) {
+            if dims.iter().any(|x| *x != d) {
+                return Err(MapError::Query(format!("query vectors must all have dimension {d}")));
+            }
+        }
+        Ok(())
     }
 
     /// The thesis' switch: navigate when the best score is at least the threshold.
@@ -601,21 +641,7 @@ impl Mapper for EmbeddingGridMap {
 
 impl Queryable for EmbeddingGridMap {
     fn set_query(&mut self, query: Query) -> Result<(), MapError> {
-        let need_text = matches!(query.mode, QueryMode::Text | QueryMode::Both) || query.reduction == Reduction::Hybrid;
-        let need_images =
-            matches!(query.mode, QueryMode::Image | QueryMode::Both) || query.reduction == Reduction::Hybrid;
-        if need_text && query.text.is_none() {
-            return Err(MapError::Query("this mode needs a text embedding".into()));
-        }
-        if need_images && query.images.is_empty() {
-            return Err(MapError::Query("this mode needs at least one image embedding".into()));
-        }
-        let dims: Vec<usize> = query.text.iter().map(|t| t.len()).chain(query.images.iter().map(|i| i.len())).collect();
-        if let Some(d) = self.dim.or(dims.first().copied()) {
-            if dims.iter().any(|x| *x != d) {
-                return Err(MapError::Query(format!("query vectors must all have dimension {d}")));
-            }
-        }
+        self.check_query(&query)?;
         self.query = Some(query);
         Ok(())
     }
@@ -623,9 +649,7 @@ impl Queryable for EmbeddingGridMap {
 
 impl GoalScorer for EmbeddingGridMap {
     fn top_k(&self, k: usize) -> Vec<(Cell, (f32, f32), f32)> {
-        let mut s = self.scores();
-        s.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        s.into_iter().take(k).map(|(c, v)| (c, self.cfg.cells.center(c), v)).collect()
+        self.ranked(self.scores(), k)
     }
 
     /// Scores a place by [`PlaceScore`] (`radius_m` is unused: the rule fixes the neighbourhood).

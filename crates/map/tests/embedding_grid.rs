@@ -123,8 +123,13 @@ fn top_k_ties_and_the_inclusive_threshold() {
     let q = Query { text: Some(one_hot(0, 4)), images: vec![], mode: QueryMode::Text, reduction: Reduction::Mean };
     let mut m =
         map_with(&[(cell(3, 1), e40.clone()), (cell(1, 2), e40.clone()), (cell(2, -1), vec![0.0, 1.0, 0.0, 0.0])]);
+    // Asking without setting the query ranks the same; a query of the wrong dimension is refused.
+    let asked = m.top_k_for(&q, 3).unwrap();
+    let wrong = Query { text: Some(one_hot(0, 5)), ..q.clone() };
+    assert!(m.top_k_for(&wrong, 3).is_err());
     m.set_query(q.clone()).unwrap();
     let top = m.top_k(3);
+    assert_eq!(top, asked);
     assert_eq!(top[0].2, 0.4);
     // Equal scores: lower cell index (ix, then iy) first.
     assert_eq!((top[0].0, top[1].0), (cell(1, 2), cell(3, 1)));

@@ -72,8 +72,8 @@ fn apply_set(tree: &mut Value, set: &str) -> Result<(), EvalError> {
     merge(tree, &over, "", flag)
 }
 
-/// Reads `file` (TOML; `None`: defaults only), applies `sets` in order and returns the options.
-pub fn load(file: Option<&Path>, sets: &[String]) -> Result<RunOptions, EvalError> {
+/// The option tree: defaults, then `file` (TOML; `None`: defaults only), then `sets` in order.
+fn tree(file: Option<&Path>, sets: &[String]) -> Result<Value, EvalError> {
     let mut tree = defaults();
     if let Some(f) = file {
         let text = std::fs::read_to_string(f).map_err(|e| EvalError::Io { path: f.into(), source: e })?;
@@ -87,8 +87,18 @@ pub fn load(file: Option<&Path>, sets: &[String]) -> Result<RunOptions, EvalErro
     for s in sets {
         apply_set(&mut tree, s)?;
     }
+    Ok(tree)
+}
+
+/// The options of an option tree (errors name `file`, or `--set` without one).
+fn options(tree: Value, file: Option<&Path>) -> Result<RunOptions, EvalError> {
     let source = file.unwrap_or(Path::new("--set"));
     serde_json::from_value(tree).map_err(|e| input(source, "", "valid run options (docs/simulation.md)", e))
+}
+
+/// Reads `file` (TOML; `None`: defaults only), applies `sets` in order and returns the options.
+pub fn load(file: Option<&Path>, sets: &[String]) -> Result<RunOptions, EvalError> {
+    options(tree(file, sets)?, file)
 }
 
 /// One point of a sweep: its folder name and options.
@@ -109,18 +119,18 @@ pub fn sweep(file: Option<&Path>, sets: &[String], spec: &str) -> Result<Vec<Swe
     if values.is_empty() {
         return Err(input(flag, key, "at least one value", "none"));
     }
-    let base = load(file, sets)?;
+    let base_tree = tree(file, sets)?;
+    let base_out = options(base_tree.clone(), file)?.out;
     values
         .iter()
         .map(|v| {
-            let mut all = sets.to_vec();
-            all.push(format!("{}={v}", key.trim()));
-            let mut options = load(file, &all)?;
-            let name: String = format!("{}={v}", key.trim())
-                .chars()
-                .map(|c| if c.is_ascii_alphanumeric() || "=._-".contains(c) { c } else { '_' })
-                .collect();
-            options.out = base.out.join(&name);
+            let set = format!("{}={v}", key.trim());
+            let mut point = base_tree.clone();
+            apply_set(&mut point, &set)?;
+            let mut options = options(point, file)?;
+            let name: String =
+                set.chars().map(|c| if c.is_ascii_alphanumeric() || "=._-".contains(c) { c } else { '_' }).collect();
+            options.out = base_out.join(&name);
             Ok(SweepPoint { name, options })
         })
         .collect()

@@ -150,6 +150,8 @@ pub struct Renderer {
     camera_buf: wgpu::Buffer,
     camera_bg: wgpu::BindGroup,
     camera_stride: u32,
+    /// Per-submission scratch: camera uniforms and view-projections.
+    scratch: (Vec<u8>, Vec<glam::Mat4>),
     material_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     targets: Option<Targets>,
@@ -368,6 +370,7 @@ impl Renderer {
             camera_buf,
             camera_bg,
             camera_stride,
+            scratch: Default::default(),
             material_layout,
             sampler,
             targets: None,
@@ -581,8 +584,11 @@ impl Renderer {
         let proj =
             glam::camera::rh::proj::directx::perspective(k.vfov(), k.width as f32 / k.height as f32, k.near, k.far);
         let stride = self.camera_stride as usize;
-        let mut cams = vec![0u8; stride * poses.len()];
-        let mut vps = Vec::with_capacity(poses.len());
+        // Scratch kept across calls: no allocation per submission once warm.
+        let (mut cams, mut vps) = std::mem::take(&mut self.scratch);
+        cams.clear();
+        cams.resize(stride * poses.len(), 0);
+        vps.clear();
         for (i, pose) in poses.iter().enumerate() {
             let view = pose.matrix().inverse();
             let cam = CameraUniform {
@@ -595,8 +601,23 @@ impl Renderer {
             vps.push(proj * view);
         }
         self.queue.write_buffer(&self.camera_buf, 0, &cams);
+        let result = self.draw_and_read(scene, &vps, k, sensors, out);
+        self.scratch = (cams, vps);
+        result
+    }
+
+    /// Draws `vps.len()` views (cameras already uploaded) and appends their frames to `out`.
+    fn draw_and_read(
+        &mut self,
+        scene: &GpuScene,
+        vps: &[glam::Mat4],
+        k: &Intrinsics,
+        sensors: Sensors,
+        out: &mut Vec<Frame>,
+    ) -> Result<(), RenderError> {
+        let stride = self.camera_stride as usize;
         let (w, h) = (k.width, k.height);
-        self.targets(w, h, poses.len() as u32);
+        self.targets(w, h, vps.len() as u32);
         let t = self.targets.as_ref().expect("targets");
         let mut enc = self.device.create_command_encoder(&Default::default());
         let wanted = [sensors.rgb, sensors.depth, sensors.semantic];
@@ -666,13 +687,13 @@ impl Renderer {
             }
         }
         self.queue.submit([enc.finish()]);
-        let used = t.frame_bytes * poses.len() as u64;
+        let used = t.frame_bytes * vps.len() as u64;
         let slice = t.readback.slice(..used);
         slice.map_async(wgpu::MapMode::Read, |_| {});
         self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Device(e.to_string()))?;
         {
             let data = slice.get_mapped_range().map_err(|e| RenderError::Device(format!("readback: {e:?}")))?;
-            for i in 0..poses.len() {
+            for i in 0..vps.len() {
                 let base = (t.frame_bytes * i as u64) as usize;
                 let at = |k: usize| base + t.row[..k].iter().map(|r| (r * h) as usize).sum::<usize>();
                 let (cb, db, sb) = (at(0), at(1), at(2));

@@ -3,7 +3,6 @@
 
 struct Camera {
     view_proj: mat4x4<f32>,
-    view: mat4x4<f32>,
     // x: 1 = unlit (texture × factor only), y/z/w: unused
     flags: vec4<f32>,
 };

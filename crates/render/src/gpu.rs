@@ -19,7 +19,6 @@ struct Vertex {
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct CameraUniform {
     view_proj: [[f32; 4]; 4],
-    view: [[f32; 4]; 4],
     flags: [f32; 4],
 }
 
@@ -593,7 +592,6 @@ impl Renderer {
             let view = pose.matrix().inverse();
             let cam = CameraUniform {
                 view_proj: (proj * view).to_cols_array_2d(),
-                view: view.to_cols_array_2d(),
                 flags: [if self.unlit { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
             };
             cams[i * stride..i * stride + std::mem::size_of::<CameraUniform>()]

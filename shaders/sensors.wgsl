@@ -13,6 +13,9 @@ struct Material {
     flags: vec4<f32>,
 };
 
+// 0 when the pipeline has no RGB target: texture sampling and lighting are compiled out.
+override SHADE_RGB: f32 = 1.0;
+
 @group(0) @binding(0) var<uniform> camera: Camera;
 @group(1) @binding(0) var<uniform> material: Material;
 @group(1) @binding(1) var base_tex: texture_2d<f32>;
@@ -56,11 +59,11 @@ fn shade(in: VertexOut) -> FragOut {
     var out: FragOut;
     // A uniform branch (the flag is a uniform), so the implicit-derivative sample stays legal.
     var albedo = material.base_color;
-    if (material.flags.x > 0.5) {
+    if (SHADE_RGB > 0.5 && material.flags.x > 0.5) {
         albedo = textureSample(base_tex, base_sampler, in.uv) * material.base_color;
     }
     var shade = 1.0;
-    if (camera.flags.x < 0.5) {
+    if (SHADE_RGB > 0.5 && camera.flags.x < 0.5) {
         let light = normalize(vec3<f32>(0.3, 1.0, 0.2));
         shade = 0.35 + 0.65 * abs(dot(normalize(in.normal), light));
     }

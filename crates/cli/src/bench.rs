@@ -29,6 +29,9 @@ pub enum BenchCommand {
         /// Poses per submission (sensor batches, at most 16 per submission).
         #[arg(long, default_value_t = 1)]
         batch: usize,
+        /// Depth and semantic from the CPU rasteriser instead of wgpu (no RGB; `fps` is depth + semantic).
+        #[arg(long)]
+        cpu: bool,
         /// One JSON line.
         #[arg(long)]
         json: bool,
@@ -102,8 +105,8 @@ pub fn peak_rss() -> Option<u64> {
 pub fn run(cmd: BenchCommand) -> Result<()> {
     match cmd {
         BenchCommand::Map { frames, dim } => bench_map(frames, dim),
-        BenchCommand::Render { scene, poses, width, height, hfov, frames, batch, json } => {
-            crate::render_cmd::bench(&scene, poses, (width, height, hfov), frames, batch, json)
+        BenchCommand::Render { scene, poses, width, height, hfov, frames, batch, cpu, json } => {
+            crate::render_cmd::bench(&scene, poses, (width, height, hfov), frames, batch, cpu, json)
         }
         BenchCommand::Nav { scenes, queries, goals, objectnav } => bench_nav(scenes, queries, goals, objectnav),
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),

@@ -113,12 +113,11 @@ pub fn bench(
     k: (u32, u32, f32),
     frames: usize,
     batch: usize,
+    cpu: bool,
     json: bool,
 ) -> Result<()> {
     let batch = batch.max(1);
     let s = modnav_scene::load_scene(scene, None)?;
-    let mut r = Renderer::new(Backend::from_env())?;
-    let gpu = r.upload(&s);
     let k = intrinsics(k.0, k.1, k.2)?;
     let poses = match poses {
         Some(p) => read_poses(&p)?,
@@ -137,6 +136,11 @@ pub fn bench(
     }
     // Frames are rendered `batch` poses per submission, cycling through the poses.
     let order: Vec<Pose> = (0..frames.max(1)).map(|i| poses[i % poses.len()]).collect();
+    if cpu {
+        return bench_cpu(scene, &s, &order, &k, json);
+    }
+    let mut r = Renderer::new(Backend::from_env())?;
+    let gpu = r.upload(&s);
     let mut fps = |sensors: Sensors| -> Result<f64> {
         r.render_batch(&gpu, &order[..batch.min(order.len())], &k, sensors)?;
         let t = Instant::now();
@@ -146,27 +150,52 @@ pub fn bench(
         Ok(order.len() as f64 / t.elapsed().as_secs_f64())
     };
     let all = fps(Sensors::ALL)?;
+    let rgbd = fps(Sensors { rgb: true, depth: true, semantic: false })?;
     let rgb = fps(Sensors { rgb: true, depth: false, semantic: false })?;
     let depth = fps(Sensors { rgb: false, depth: true, semantic: false })?;
     let sem = fps(Sensors { rgb: false, depth: false, semantic: true })?;
     if json {
         println!(
             "{}",
-            serde_json::json!({"fps": all, "fps_rgb": rgb, "fps_depth": depth, "fps_semantic": sem, "adapter": r.adapter, "renderer": format!("modnav (batch {batch})"), "triangles": s.triangle_count(), "width": k.width, "height": k.height, "batch": batch})
+            serde_json::json!({"fps": all, "fps_rgbd": rgbd, "fps_rgb": rgb, "fps_depth": depth, "fps_semantic": sem, "adapter": r.adapter, "renderer": format!("modnav (batch {batch})"), "triangles": s.triangle_count(), "width": k.width, "height": k.height, "batch": batch})
         );
     } else {
         println!(
-            "| scene | triangles | resolution | batch | adapter | RGB+D+S fps | RGB fps | depth fps | semantic fps |"
+            "| scene | triangles | resolution | batch | adapter | RGB+D+S fps | RGB+D fps | RGB fps | depth fps | semantic fps |"
         );
-        println!("|---|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|---|");
         println!(
-            "| {} | {} | {}×{} | {batch} | {} | {all:.1} | {rgb:.1} | {depth:.1} | {sem:.1} |",
+            "| {} | {} | {}×{} | {batch} | {} | {all:.1} | {rgbd:.1} | {rgb:.1} | {depth:.1} | {sem:.1} |",
             scene.display(),
             s.triangle_count(),
             k.width,
             k.height,
             r.adapter
         );
+    }
+    Ok(())
+}
+
+/// `modnav bench render --cpu`: depth + semantic frames per second from the CPU rasteriser.
+fn bench_cpu(path: &Path, s: &modnav_scene::Scene, order: &[Pose], k: &Intrinsics, json: bool) -> Result<()> {
+    let r = modnav_render::CpuRasterizer::new(s);
+    let threads = rayon::current_num_threads();
+    let (mut d, mut sem) = r.render(&order[0], k);
+    let t = Instant::now();
+    for p in order {
+        r.render_into(p, k, &mut d, &mut sem);
+    }
+    let fps = order.len() as f64 / t.elapsed().as_secs_f64();
+    let adapter = format!("CPU rasteriser, {threads} threads");
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({"fps": fps, "fps_rgb": null, "fps_depth": fps, "fps_semantic": fps, "adapter": adapter, "renderer": "modnav CPU rasteriser (depth + semantic)", "triangles": s.triangle_count(), "width": k.width, "height": k.height})
+        );
+    } else {
+        println!("| scene | triangles | resolution | adapter | depth + semantic fps |");
+        println!("|---|---|---|---|---|");
+        println!("| {} | {} | {}×{} | {adapter} | {fps:.1} |", path.display(), s.triangle_count(), k.width, k.height);
     }
     Ok(())
 }

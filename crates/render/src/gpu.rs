@@ -97,7 +97,7 @@ impl Sensors {
 }
 
 /// Whether the box `[min, max]` lies entirely outside one of the frustum planes of `m` (view-projection).
-fn outside_frustum(m: &glam::Mat4, min: glam::Vec3, max: glam::Vec3) -> bool {
+pub(crate) fn outside_frustum(m: &glam::Mat4, min: glam::Vec3, max: glam::Vec3) -> bool {
     let r = [m.row(0), m.row(1), m.row(2), m.row(3)];
     // Left, right, bottom, top, near (z ≥ 0 in wgpu's NDC), far.
     let planes = [r[3] + r[0], r[3] - r[0], r[3] + r[1], r[3] - r[1], r[2], r[3] - r[2]];
@@ -143,8 +143,10 @@ pub struct Renderer {
     queue: wgpu::Queue,
     /// The adapter in use, e.g. `Vulkan Cpu 'llvmpipe (LLVM 15.0.6, 256 bits)'`.
     pub adapter: String,
-    pipeline: wgpu::RenderPipeline,
-    pipeline_culled: wgpu::RenderPipeline,
+    shader: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    /// Per sensor set (bit 0 RGB, 1 depth, 2 semantic) × back-face culling, made on first use.
+    pipelines: Vec<Option<wgpu::RenderPipeline>>,
     depth_format: wgpu::TextureFormat,
     camera_buf: wgpu::Buffer,
     camera_bg: wgpu::BindGroup,
@@ -155,6 +157,8 @@ pub struct Renderer {
     sampler: wgpu::Sampler,
     targets: Option<Targets>,
     unlit: bool,
+    /// Per-view scratch: visible draws as (distance key, draw index), nearest first.
+    order: Vec<(u32, u32)>,
 }
 
 /// The most poses one submission renders ([`Renderer::render_batch`] splits longer lists).
@@ -275,60 +279,7 @@ impl Renderer {
             bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
             immediate_size: 0,
         });
-        let vertex_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<Vertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Uint32],
-        };
-        let make = |cull_mode| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("sensors"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_main"),
-                    buffers: &[Some(vertex_layout.clone())],
-                    compilation_options: Default::default(),
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some(if depth_format == DEPTH_LIN { "fs_main" } else { "fs_main_bits" }),
-                    targets: &[
-                        Some(wgpu::ColorTargetState { format: COLOR, blend: None, write_mask: wgpu::ColorWrites::ALL }),
-                        Some(wgpu::ColorTargetState {
-                            format: depth_format,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::ALL,
-                        }),
-                        Some(wgpu::ColorTargetState {
-                            format: SEMANTIC,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::ALL,
-                        }),
-                    ],
-                    compilation_options: Default::default(),
-                }),
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    front_face: wgpu::FrontFace::Ccw,
-                    cull_mode,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: wgpu::TextureFormat::Depth32Float,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        // Single-sided materials (glTF's default, OBJ's) cull back faces; double-sided ones do not.
-        let pipeline = make(None);
-        let pipeline_culled = make(Some(wgpu::Face::Back));
+        // Pipelines for the sensor sets asked for are made on first use (see `pipeline`).
         // One camera slot per pose of a batch, at the device's uniform offset alignment.
         let camera_stride = (std::mem::size_of::<CameraUniform>() as u32)
             .div_ceil(device.limits().min_uniform_buffer_offset_alignment)
@@ -363,8 +314,9 @@ impl Renderer {
             device,
             queue,
             adapter: adapter_name,
-            pipeline,
-            pipeline_culled,
+            shader,
+            layout,
+            pipelines: (0..16).map(|_| None).collect(),
             depth_format,
             camera_buf,
             camera_bg,
@@ -374,7 +326,62 @@ impl Renderer {
             sampler,
             targets: None,
             unlit: false,
+            order: Vec::new(),
         })
+    }
+
+    /// The pipeline drawing only the targets of `mask` (bit 0 RGB, 1 depth, 2 semantic; the others
+    /// are left unbound and their shading is compiled out), culling back faces or not.
+    fn pipeline(&mut self, mask: usize, cull: bool) -> &wgpu::RenderPipeline {
+        let slot = mask * 2 + cull as usize;
+        if self.pipelines[slot].is_none() {
+            let on = |bit: usize| mask & (1 << bit) != 0;
+            let vertex_layout = wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Uint32],
+            };
+            let target = |bit: usize, format| {
+                on(bit).then_some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })
+            };
+            let constants = [("SHADE_RGB", if on(0) { 1.0 } else { 0.0 })];
+            let compilation_options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
+            let bits = self.depth_format != DEPTH_LIN;
+            let p = self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("sensors"),
+                layout: Some(&self.layout),
+                vertex: wgpu::VertexState {
+                    module: &self.shader,
+                    entry_point: Some("vs_main"),
+                    buffers: &[Some(vertex_layout)],
+                    compilation_options: Default::default(),
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.shader,
+                    entry_point: Some(if bits { "fs_main_bits" } else { "fs_main" }),
+                    targets: &[target(0, COLOR), target(1, self.depth_format), target(2, SEMANTIC)],
+                    compilation_options,
+                }),
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: cull.then_some(wgpu::Face::Back),
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: wgpu::TextureFormat::Depth32Float,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                multiview_mask: None,
+                cache: None,
+            });
+            self.pipelines[slot] = Some(p);
+        }
+        self.pipelines[slot].as_ref().expect("made above")
     }
 
     /// Draw texture × base colour only, without lighting (for colour tests).
@@ -615,19 +622,27 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         let stride = self.camera_stride as usize;
         let (w, h) = (k.width, k.height);
+        // Only the targets asked for are drawn (a frame with none asked for draws all three).
+        let mask = match sensors.rgb as usize | (sensors.depth as usize) << 1 | (sensors.semantic as usize) << 2 {
+            0 => 7,
+            m => m,
+        };
+        self.pipeline(mask, false);
+        self.pipeline(mask, true);
         self.targets(w, h, vps.len() as u32);
         let t = self.targets.as_ref().expect("targets");
         let mut enc = self.device.create_command_encoder(&Default::default());
         let wanted = [sensors.rgb, sensors.depth, sensors.semantic];
+        let mut order = std::mem::take(&mut self.order);
         for (i, vp) in vps.iter().enumerate() {
             {
                 let v = &t.views[i];
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("sensors"),
                     color_attachments: &[
-                        attach(&v[0], wgpu::Color::BLACK),
-                        attach(&v[1], wgpu::Color::TRANSPARENT),
-                        attach(&v[2], wgpu::Color::TRANSPARENT),
+                        attach(&v[0], wgpu::Color::BLACK).filter(|_| mask & 1 != 0),
+                        attach(&v[1], wgpu::Color::TRANSPARENT).filter(|_| mask & 2 != 0),
+                        attach(&v[2], wgpu::Color::TRANSPARENT).filter(|_| mask & 4 != 0),
                     ],
                     depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                         view: &t.depth_view,
@@ -645,14 +660,24 @@ impl Renderer {
                 pass.set_vertex_buffer(0, scene.vertices.slice(..));
                 pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
                 let (mut bound, mut culled) = (usize::MAX, None);
-                for d in &scene.draws {
-                    if outside_frustum(vp, d.min, d.max) {
-                        continue;
-                    }
+                // Visible draws nearest first: the depth test then rejects hidden fragments before
+                // they are shaded (software rasterisers gain most at high resolutions).
+                let eye = vp.inverse().project_point3(glam::Vec3::new(0.0, 0.0, 0.0));
+                order.clear();
+                order.extend(scene.draws.iter().enumerate().filter(|(_, d)| !outside_frustum(vp, d.min, d.max)).map(
+                    |(j, d)| {
+                        let dist = (eye.clamp(d.min, d.max) - eye).length_squared();
+                        (dist.to_bits(), j as u32)
+                    },
+                ));
+                order.sort_unstable();
+                for &(_, j) in order.iter() {
+                    let d = &scene.draws[j as usize];
                     if let Some(bg) = scene.materials.get(d.material) {
                         let cull = !scene.double_sided.get(d.material).copied().unwrap_or(true);
                         if culled != Some(cull) {
-                            pass.set_pipeline(if cull { &self.pipeline_culled } else { &self.pipeline });
+                            let p = self.pipelines[mask * 2 + cull as usize].as_ref().expect("made above");
+                            pass.set_pipeline(p);
                             culled = Some(cull);
                         }
                         if bound != d.material {
@@ -685,6 +710,7 @@ impl Renderer {
             }
         }
         self.queue.submit([enc.finish()]);
+        self.order = order;
         let used = t.frame_bytes * vps.len() as u64;
         let slice = t.readback.slice(..used);
         slice.map_async(wgpu::MapMode::Read, |_| {});

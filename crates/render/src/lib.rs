@@ -1,10 +1,13 @@
 //! The simulator's eyes: RGB, z-depth (metres) and instance-id sensors rendered offscreen with
 //! wgpu ([`Renderer`]; a GPU when there is one, else Mesa's software Vulkan, lavapipe), and a
-//! parry3d ray-cast depth + semantic sensor ([`RaycastSensor`]) used as the independent reference.
+//! parry3d ray-cast depth + semantic sensor ([`RaycastSensor`]) used as the independent reference, and
+//! a CPU rasteriser for depth + semantic ([`CpuRasterizer`]: no driver, fastest on CPUs for big scenes).
 
+pub mod cpu;
 pub mod gpu;
 pub mod raycast;
 
+pub use cpu::CpuRasterizer;
 pub use gpu::{mip_chain, Backend, Frame, GpuScene, Renderer, Sensors, MAX_BATCH};
 pub use raycast::RaycastSensor;
 

@@ -1,8 +1,8 @@
 //! Sensors against values computed by hand and against the ray-cast reference.
 
 use glam::{Quat, Vec2, Vec3};
-use modnav_core::{Intrinsics, Pose};
-use modnav_render::{Backend, RaycastSensor, Renderer};
+use modnav_core::{DepthF32, Intrinsics, Pose, SemanticU32};
+use modnav_render::{Backend, CpuRasterizer, RaycastSensor, Renderer};
 use modnav_scene::synth::geometry::MeshBuilder;
 use modnav_scene::{Aabb, Material, Mesh, MotionType, ObjectInstance, Owner, Scene, Texture};
 
@@ -180,11 +180,12 @@ fn srgb_mid_grey_and_checker_orientation() {
     assert!(close(at(159, 159), [128, 128, 128]), "sRGB mid-grey reads back as {:?}", at(159, 159));
 }
 
-#[test]
-fn depth_and_semantic_agree_with_the_ray_cast_reference_on_a_generated_scene() {
-    let Some(mut r) = renderer() else { return };
+/// Depth and semantic of `render` against the ray-cast reference from six poses in a generated
+/// apartment, one-pixel silhouette edges excluded: (median |Δdepth|, share within 2 cm, share of equal ids).
+fn agreement_with_reference(
+    mut render: impl FnMut(&Scene, &Pose, &Intrinsics) -> (DepthF32, SemanticU32),
+) -> (f32, f32, f32, usize) {
     let s = generated(4, 4);
-    let gpu = r.upload(&s);
     let reference = RaycastSensor::new(&s).unwrap();
     let k = Intrinsics::from_hfov_deg(160, 120, 79.0).unwrap();
     let b = s.bounds();
@@ -197,7 +198,7 @@ fn depth_and_semantic_agree_with_the_ray_cast_reference_on_a_generated_scene() {
             b.min.z + (b.max.z - b.min.z) * (0.3 + 0.4 * (1.0 - t)),
         );
         let pose = Pose::new(pos, Quat::from_rotation_y(i as f32 * 1.1) * Quat::from_rotation_x(-0.2));
-        let f = r.render(&gpu, &pose, &k).unwrap();
+        let (depth, semantic) = render(&s, &pose, &k);
         let (rd, rs) = reference.render(&pose, &k);
         for y in 1..k.height - 1 {
             for x in 1..k.width - 1 {
@@ -210,22 +211,32 @@ fn depth_and_semantic_agree_with_the_ray_cast_reference_on_a_generated_scene() {
                 if edge || c == 0.0 {
                     continue;
                 }
-                errs.push((f.depth.get(x, y).unwrap() - c).abs());
+                errs.push((depth.get(x, y).unwrap() - c).abs());
                 sem_n += 1;
-                sem_ok += (f.semantic.get(x, y) == rs.get(x, y)) as usize;
+                sem_ok += (semantic.get(x, y) == rs.get(x, y)) as usize;
             }
         }
     }
     errs.sort_by(f32::total_cmp);
     let median = errs[errs.len() / 2];
     let within = errs.iter().filter(|e| **e < 0.02).count() as f32 / errs.len() as f32;
-    let sem = sem_ok as f32 / sem_n as f32;
+    (median, within, sem_ok as f32 / sem_n as f32, errs.len())
+}
+
+#[test]
+fn depth_and_semantic_agree_with_the_ray_cast_reference_on_a_generated_scene() {
+    let Some(mut r) = renderer() else { return };
+    let mut uploaded = None;
+    let (median, within, sem, n) = agreement_with_reference(|s, pose, k| {
+        let gpu = uploaded.get_or_insert_with(|| r.upload(s));
+        let f = r.render(gpu, pose, k).unwrap();
+        (f.depth, f.semantic)
+    });
     eprintln!(
-        "{}: median {median} m, {:.3} % within 2 cm, semantic {:.3} % over {} pixels",
+        "{}: median {median} m, {:.3} % within 2 cm, semantic {:.3} % over {n} pixels",
         r.adapter,
         within * 100.0,
-        sem * 100.0,
-        errs.len()
+        sem * 100.0
     );
     assert!(median < 0.01 && within >= 0.99, "median {median} m, {:.2} % within 2 cm ({})", within * 100.0, r.adapter);
     assert!(sem >= 0.99, "semantic agreement {:.2} %", sem * 100.0);
@@ -250,11 +261,19 @@ fn a_batch_renders_exactly_what_single_renders_do() {
         assert_eq!(b.depth, one.depth);
         assert_eq!(b.semantic, one.semantic);
     }
-    // Only what is asked for is read back.
+    // Only what is asked for is drawn and read back, with the same values as when all three are.
     let d = r.render_batch(&gpu, &poses[..2], &k, modnav_render::Sensors { rgb: false, depth: true, semantic: false });
     let d = d.unwrap();
     assert_eq!((d[1].rgb.width, d[1].depth.width, d[1].semantic.width), (0, 96, 0));
     assert_eq!(d[1].depth, batch[1].depth);
+    for mask in 1..7u8 {
+        let want = modnav_render::Sensors { rgb: mask & 1 != 0, depth: mask & 2 != 0, semantic: mask & 4 != 0 };
+        let f = r.render_batch(&gpu, &poses[3..4], &k, want).unwrap().remove(0);
+        let full = &batch[3];
+        assert_eq!(want.rgb, f.rgb == full.rgb && f.rgb.width > 0, "rgb of {want:?}");
+        assert_eq!(want.depth, f.depth == full.depth && f.depth.width > 0, "depth of {want:?}");
+        assert_eq!(want.semantic, f.semantic == full.semantic && f.semantic.width > 0, "semantic of {want:?}");
+    }
 }
 
 #[test]
@@ -284,4 +303,139 @@ fn mipmaps_average_a_minified_checker_to_linear_mid_grey() {
     let mean = v.iter().sum::<f32>() / v.len() as f32;
     let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / v.len() as f32).sqrt();
     assert!((mean - 188.0).abs() < 6.0 && sd < 6.0, "mean {mean}, sd {sd}");
+}
+
+// The CPU rasteriser: the same checks, without a graphics driver.
+
+#[test]
+fn cpu_rasteriser_agrees_with_the_ray_cast_reference_on_a_generated_scene() {
+    let mut raster = None;
+    let (median, within, sem, n) =
+        agreement_with_reference(|s, pose, k| raster.get_or_insert_with(|| CpuRasterizer::new(s)).render(pose, k));
+    eprintln!(
+        "CPU rasteriser: median {median} m, {:.3} % within 2 cm, semantic {:.3} % over {n} pixels",
+        within * 100.0,
+        sem * 100.0
+    );
+    assert!(median < 0.01 && within >= 0.99, "median {median} m, {:.2} % within 2 cm", within * 100.0);
+    assert!(sem >= 0.99, "semantic agreement {:.2} %", sem * 100.0);
+}
+
+#[test]
+fn cpu_rasteriser_wall_and_a_floor_clipped_at_the_near_plane_give_the_analytic_z_depth() {
+    // A wall 3 m ahead and a floor 1.25 m below the camera that runs 5 m behind it (its triangles
+    // cross the near plane and must be clipped there).
+    let mut wall = MeshBuilder::default();
+    wall.aabox(Vec3::new(-20.0, -1.25, -3.5), Vec3::new(20.0, 20.0, -3.0), 1);
+    let mut floor = MeshBuilder::default();
+    floor.aabox(Vec3::new(-20.0, -1.5, -20.0), Vec3::new(20.0, -1.25, 5.0), 1);
+    let s = scene(vec![(wall, 0, None), (floor, 0, Some(3))], grey(), vec![]);
+    let raster = CpuRasterizer::new(&s);
+    for (w, h, hfov) in [(640u32, 480u32, 79.0f32), (256, 256, 90.0)] {
+        let k = Intrinsics::from_hfov_deg(w, h, hfov).unwrap();
+        let (d, ids) = raster.render(&Pose::IDENTITY, &k);
+        let f = (w as f32 / 2.0) / (hfov.to_radians() / 2.0).tan();
+        let mut checked = 0;
+        for v in 0..h {
+            // Below the horizon the pixel ray (unit z) meets the floor at z = 1.25·f / (v + ½ − H/2).
+            let below = v as f32 + 0.5 - h as f32 / 2.0;
+            let floor_z = if below > 0.0 { 1.25 * f / below } else { f32::INFINITY };
+            if (floor_z - 3.0).abs() < 0.1 {
+                continue; // the row where the floor meets the wall
+            }
+            let (want, id) = if floor_z < 3.0 { (floor_z, 3) } else { (3.0, 0) };
+            for u in 0..w {
+                let got = *d.get(u, v).unwrap();
+                assert!((got - want).abs() <= 1e-4 * want, "{w}x{h} pixel ({u}, {v}): {got} m, expected {want} m");
+                assert_eq!(ids.get(u, v), Some(&id), "{w}x{h} pixel ({u}, {v})");
+                checked += 1;
+            }
+        }
+        assert!(checked as u32 > w * h * 9 / 10);
+    }
+}
+
+#[test]
+fn cpu_rasteriser_projects_a_point_to_the_pinhole_pixel() {
+    for (w, h, hfov) in [(640u32, 480u32, 79.0f32), (256, 256, 90.0)] {
+        let k = Intrinsics::from_hfov_deg(w, h, hfov).unwrap();
+        let p = Vec3::new(0.9, 0.6, -4.0);
+        let pose = Pose::new(Vec3::new(1.0, 1.5, -2.0), Quat::from_rotation_y(0.7));
+        let mut b = MeshBuilder::default();
+        let c = pose.transform_point(p);
+        b.aabox(c - Vec3::splat(0.02), c + Vec3::splat(0.02), 1);
+        let (_, ids) = CpuRasterizer::new(&scene(vec![(b, 0, Some(7))], grey(), vec![])).render(&pose, &k);
+        let fl = (w as f32 / 2.0) / (hfov.to_radians() / 2.0).tan();
+        let uv = Vec2::new(w as f32 / 2.0 + fl * p.x / 4.0, h as f32 / 2.0 - fl * p.y / 4.0);
+        assert_eq!(ids.get(uv.x.floor() as u32, uv.y.floor() as u32), Some(&7), "{w}x{h}: cube not at {uv:?}");
+        let px: Vec<(f32, f32)> = (0..w * h)
+            .filter(|i| ids.data[*i as usize] == 7)
+            .map(|i| ((i % w) as f32 + 0.5, (i / w) as f32 + 0.5))
+            .collect();
+        let n = px.len() as f32;
+        let (cx, cy) = (px.iter().map(|p| p.0).sum::<f32>() / n, px.iter().map(|p| p.1).sum::<f32>() / n);
+        assert!((cx - uv.x).abs() < 1.0 && (cy - uv.y).abs() < 1.0, "centroid ({cx}, {cy}) vs {uv:?}");
+    }
+}
+
+/// A wall at z = −2 from −3 to 3 m in x and y as an n×n grid of quads split along a diagonal;
+/// `flip` reverses the winding (the wall then faces away from a camera at the origin).
+fn grid_wall(n: usize, flip: bool) -> MeshBuilder {
+    let mut b = MeshBuilder::default();
+    let step = 6.0 / n as f32;
+    for j in 0..=n {
+        for i in 0..=n {
+            b.positions.push(Vec3::new(-3.0 + step * i as f32, 3.0 - step * j as f32, -2.0));
+            b.normals.push(Vec3::Z);
+            b.uvs.push(Vec2::ZERO);
+        }
+    }
+    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    for j in 0..n {
+        for i in 0..n {
+            // Counter-clockwise seen from +z: top-left, bottom-left, bottom-right, top-right.
+            let (a, b0, c, d) = (at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j));
+            let tris = [[a, b0, c], [a, c, d]];
+            for t in tris {
+                b.indices.extend(if flip { [t[0], t[2], t[1]] } else { t });
+            }
+        }
+    }
+    b
+}
+
+#[test]
+fn cpu_rasteriser_is_watertight_where_edges_pass_through_pixel_centres() {
+    // At 256²/90° the wall's vertices land on whole pixels (8 px apart) and every quad's diagonal
+    // runs through pixel centres: each must be drawn once or twice, never dropped.
+    let k = Intrinsics::from_hfov_deg(256, 256, 90.0).unwrap();
+    let front = CpuRasterizer::new(&scene(vec![(grid_wall(48, false), 0, None)], grey(), vec![]));
+    let (d, _) = front.render(&Pose::IDENTITY, &k);
+    let holes = d.data.iter().filter(|z| (**z - 2.0).abs() > 1e-5).count();
+    assert_eq!(holes, 0, "{holes} pixels not at the wall's 2 m");
+    // The same wall facing away: culled when single-sided, drawn when double-sided.
+    let back = scene(vec![(grid_wall(48, true), 0, None)], grey(), vec![]);
+    let (d, _) = CpuRasterizer::new(&back).render(&Pose::IDENTITY, &k);
+    assert!(d.data.iter().all(|z| *z == 0.0), "back faces of a single-sided material are culled");
+    let two = Material { double_sided: true, ..Material::default() };
+    let back = scene(vec![(grid_wall(48, true), 0, None)], vec![two], vec![]);
+    let (d, _) = CpuRasterizer::new(&back).render(&Pose::IDENTITY, &k);
+    assert!(d.data.iter().all(|z| (z - 2.0).abs() < 1e-5), "double-sided back faces are drawn");
+}
+
+#[test]
+fn cpu_rasteriser_does_not_depend_on_the_thread_count() {
+    let s = generated(5, 3);
+    let raster = CpuRasterizer::new(&s);
+    let k = Intrinsics::from_hfov_deg(128, 96, 79.0).unwrap();
+    let b = s.bounds();
+    let pose = Pose::new(Vec3::new(b.center().x, 1.2, b.center().z), Quat::from_rotation_y(0.4));
+    let with =
+        |n: usize| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(|| raster.render(&pose, &k));
+    let (d1, s1) = with(1);
+    for n in [2, 3, 5] {
+        let (d, s) = with(n);
+        assert!(d.data == d1.data && s.data == s1.data, "{n} threads differ from one");
+    }
+    assert!(d1.data.iter().filter(|z| **z > 0.0).count() > d1.data.len() / 2);
 }

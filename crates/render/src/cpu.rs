@@ -1,0 +1,392 @@
+//! A CPU rasteriser for z-depth and instance ids: no graphics driver, and on CPU-only machines
+//! the fastest depth sensor for big scenes (Mesa's llvmpipe/lavapipe shade vertices on one
+//! thread; this splits the image into row bands over rayon's threads).
+//!
+//! Same conventions as the wgpu renderer: pixel centres at `(i + 0.5, j + 0.5)`, depth is the
+//! z-depth in metres (1/z is interpolated linearly in screen space, as the GPU's perspective-correct
+//! interpolation of clip w does), triangles are clipped at the near plane and pixels farther than
+//! the far plane are dropped, back faces of single-sided materials are culled (front = counter-
+//! clockwise seen from outside), 0 depth and id 0 where nothing is drawn. Coverage is watertight:
+//! each edge function is evaluated from the edge's endpoints in a canonical order, so the two
+//! triangles sharing an edge get exactly opposite values and a pixel centre on the edge is drawn by
+//! both (the nearer wins); no pixel falls between them.
+
+use crate::gpu::outside_frustum;
+use glam::{Mat4, Vec3};
+use modnav_core::{DepthF32, Intrinsics, Pose, SemanticU32};
+use modnav_scene::{Owner, Scene};
+use rayon::prelude::*;
+use std::ops::Range;
+use std::sync::Mutex;
+
+/// Triangles per culling chunk (a mesh's triangles in file order, which keeps chunks compact).
+const CHUNK: usize = 512;
+
+struct Chunk {
+    tris: Range<usize>,
+    min: Vec3,
+    max: Vec3,
+    mesh: usize,
+}
+
+struct MeshRange {
+    verts: Range<usize>,
+    id: u32,
+    cull_back: bool,
+}
+
+/// A transformed vertex: screen `(x, y)` in pixels, `1/z` and the z-depth `z`; where `z` is in
+/// front of the near plane, `(x, y)` hold the camera-frame x and y instead (for clipping).
+#[derive(Clone, Copy, Default)]
+struct Sv {
+    x: f32,
+    y: f32,
+    iz: f32,
+    z: f32,
+}
+
+/// The CPU depth + semantic rasteriser over one scene's triangles.
+pub struct CpuRasterizer {
+    positions: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    meshes: Vec<MeshRange>,
+    chunks: Vec<Chunk>,
+    /// Transformed vertices, reused across frames.
+    scratch: Mutex<Scratch>,
+}
+
+/// Per-frame buffers kept across frames.
+#[derive(Default)]
+struct Scratch {
+    sv: Vec<Sv>,
+    /// Depth and ids of the second and later shares.
+    extra: Vec<(Vec<f32>, Vec<u32>)>,
+}
+
+struct Camera {
+    f: f32,
+    cx: f32,
+    cy: f32,
+    near: f32,
+    far: f32,
+    width: usize,
+}
+
+impl Camera {
+    fn project(&self, x: f32, y: f32, z: f32) -> Sv {
+        let iz = 1.0 / z;
+        Sv { x: self.cx + self.f * x * iz, y: self.cy - self.f * y * iz, iz, z }
+    }
+
+    /// Camera-frame x and y of a transformed vertex.
+    fn camera_xy(&self, v: &Sv) -> (f32, f32) {
+        if v.z >= self.near {
+            ((v.x - self.cx) * v.z / self.f, -(v.y - self.cy) * v.z / self.f)
+        } else {
+            (v.x, v.y)
+        }
+    }
+}
+
+/// One band of rows being drawn.
+struct Band<'a> {
+    y0: usize,
+    y1: usize,
+    depth: &'a mut [f32],
+    ids: &'a mut [u32],
+}
+
+impl Band<'_> {
+    /// Draws a run of triangles. The cheap tests (in front of the near plane, facing, covering a
+    /// pixel centre of the band) run without branches on groups of 8: most triangles of a big
+    /// scene fail them, and branching on each would stall on mispredictions.
+    fn run(&mut self, cam: &Camera, sv: &[Sv], tris: &[[u32; 3]], id: u32, cull_back: bool) {
+        const G: usize = 8;
+        let (top, bottom, right) = (self.y0 as i32, self.y1 as i32 - 1, cam.width as i32 - 1);
+        for group in tris.chunks(G) {
+            let mut v = [[Sv::default(); 3]; G];
+            for (j, t) in group.iter().enumerate() {
+                v[j] = t.map(|i| sv[i as usize]);
+            }
+            // Bit 0: draw as it is; bit 1: crosses the near plane, clip first.
+            let mut todo = [0u8; G];
+            for j in 0..G {
+                let [a, b, c] = v[j];
+                let front = (a.z >= cam.near) as u8 + (b.z >= cam.near) as u8 + (c.z >= cam.near) as u8;
+                let y0 = ceil_at_least(a.y.min(b.y).min(c.y) - 0.5, top);
+                let y1 = floor_at_most(a.y.max(b.y).max(c.y) - 0.5, bottom);
+                let x0 = ceil_at_least(a.x.min(b.x).min(c.x) - 0.5, 0);
+                let x1 = floor_at_most(a.x.max(b.x).max(c.x) - 0.5, right);
+                let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+                let facing = (area < 0.0) | ((area > 0.0) & !cull_back);
+                let draw = (front == 3) & facing & (y0 <= y1) & (x0 <= x1);
+                todo[j] = draw as u8 | ((((front > 0) & (front < 3)) as u8) << 1);
+            }
+            for j in 0..group.len() {
+                match todo[j] {
+                    0 => {}
+                    1 => self.triangle(cam, v[j][0], v[j][1], v[j][2], id, cull_back),
+                    _ => self.clipped(cam, v[j], id, cull_back),
+                }
+            }
+        }
+    }
+
+    /// Draws a screen-space triangle (vertices in front of the near plane).
+    fn triangle(&mut self, cam: &Camera, a: Sv, b: Sv, c: Sv, id: u32, cull_back: bool) {
+        // Rows first (cheap, and most triangles lie outside a band), then the facing, then columns.
+        let y0 = ceil_at_least(a.y.min(b.y).min(c.y) - 0.5, self.y0 as i32);
+        let y1 = floor_at_most(a.y.max(b.y).max(c.y) - 0.5, self.y1 as i32 - 1);
+        if y0 > y1 {
+            return;
+        }
+        // Counter-clockwise in the world seen from the front is clockwise on screen (y down).
+        let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        // Edge functions are positive inside a triangle with positive area: swap front faces' b, c.
+        let (b, c, area) = if area < 0.0 {
+            (c, b, -area)
+        } else if area > 0.0 && !cull_back {
+            (b, c, area)
+        } else {
+            return;
+        };
+        let x0 = ceil_at_least(a.x.min(b.x).min(c.x) - 0.5, 0);
+        let x1 = floor_at_most(a.x.max(b.x).max(c.x) - 0.5, cam.width as i32 - 1);
+        if x0 > x1 || !area.is_finite() {
+            return;
+        }
+        let inv = 1.0 / area;
+        let (e0, e1, e2) = (Edge::new(b, c), Edge::new(c, a), Edge::new(a, b));
+        for y in y0 as usize..=y1 as usize {
+            let py = y as f32 + 0.5;
+            let row = (y - self.y0) * cam.width;
+            for x in x0 as usize..=x1 as usize {
+                let px = x as f32 + 0.5;
+                // Interior: all three ≥ 0 (after the orientation fix above).
+                let (w0, w1, w2) = (e0.at(px, py), e1.at(px, py), e2.at(px, py));
+                if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                    continue;
+                }
+                let z = 1.0 / ((w0 * a.iz + w1 * b.iz + w2 * c.iz) * inv);
+                let k = row + x;
+                if (z < self.depth[k] || (z == self.depth[k] && id < self.ids[k])) && z <= cam.far {
+                    self.depth[k] = z;
+                    self.ids[k] = id;
+                }
+            }
+        }
+    }
+
+    /// Clips a triangle with a vertex behind the near plane, then draws what is left.
+    fn clipped(&mut self, cam: &Camera, t: [Sv; 3], id: u32, cull_back: bool) {
+        let p: Vec<Vec3> = t
+            .iter()
+            .map(|v| {
+                let (x, y) = cam.camera_xy(v);
+                Vec3::new(x, y, v.z)
+            })
+            .collect();
+        let mut poly: Vec<Vec3> = Vec::with_capacity(4);
+        for i in 0..3 {
+            let (s, e) = (p[i], p[(i + 1) % 3]);
+            let (si, ei) = (s.z >= cam.near, e.z >= cam.near);
+            if si {
+                poly.push(s);
+            }
+            if si != ei {
+                let t = (cam.near - s.z) / (e.z - s.z);
+                let mut q = s + (e - s) * t;
+                q.z = cam.near;
+                poly.push(q);
+            }
+        }
+        if poly.len() < 3 {
+            return;
+        }
+        let sv: Vec<Sv> = poly.iter().map(|q| cam.project(q.x, q.y, q.z)).collect();
+        for i in 1..sv.len() - 1 {
+            self.triangle(cam, sv[0], sv[i], sv[i + 1], id, cull_back);
+        }
+    }
+}
+
+/// The edge function of `p → q`, set up from the endpoints in a canonical order so that the
+/// reversed edge evaluates to exactly the negated value.
+struct Edge {
+    px: f32,
+    py: f32,
+    dx: f32,
+    dy: f32,
+    sign: f32,
+}
+
+impl Edge {
+    #[inline(always)]
+    fn new(p: Sv, q: Sv) -> Self {
+        let (p, q, sign) = if (p.x, p.y) <= (q.x, q.y) { (p, q, 1.0) } else { (q, p, -1.0) };
+        Edge { px: p.x, py: p.y, dx: q.x - p.x, dy: q.y - p.y, sign }
+    }
+
+    #[inline(always)]
+    fn at(&self, x: f32, y: f32) -> f32 {
+        self.sign * (self.dx * (y - self.py) - self.dy * (x - self.px))
+    }
+}
+
+/// `max(ceil(v), lo)` without a libm call (`lo ≥ 0`; NaN gives `lo`).
+#[inline(always)]
+fn ceil_at_least(v: f32, lo: i32) -> i32 {
+    // f32::max ignores NaN; on v ≥ 0 truncation is floor.
+    let v = v.max(lo as f32);
+    let i = v as i32;
+    i + ((i as f32) < v) as i32
+}
+
+/// `min(floor(v), hi)` without a libm call (NaN gives `hi`; −∞ gives an empty range).
+#[inline(always)]
+fn floor_at_most(v: f32, hi: i32) -> i32 {
+    let v = v.min(hi as f32);
+    let i = v as i32;
+    i - ((i as f32) > v) as i32
+}
+
+impl CpuRasterizer {
+    /// Collects the scene's triangles (world frame), instance ids and which materials are single-sided.
+    pub fn new(scene: &Scene) -> Self {
+        let (mut positions, mut triangles, mut meshes, mut chunks) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (mi, (m, owner)) in scene.meshes.iter().zip(&scene.owners).enumerate() {
+            let id = match owner {
+                Owner::Stage => 0,
+                Owner::Object(i) => scene.objects[*i].id,
+            };
+            let cull_back = !scene.materials.get(m.material).is_some_and(|mat| mat.double_sided);
+            let base = positions.len();
+            positions.extend_from_slice(&m.positions);
+            meshes.push(MeshRange { verts: base..positions.len(), id, cull_back });
+            for c in m.triangles.chunks(CHUNK) {
+                let first = triangles.len();
+                triangles.extend(c.iter().map(|t| t.map(|i| i + base as u32)));
+                let b = modnav_scene::Aabb::from_points(c.iter().flat_map(|t| t.map(|i| m.positions[i as usize])));
+                chunks.push(Chunk { tris: first..triangles.len(), min: b.min, max: b.max, mesh: mi });
+            }
+        }
+        Self { positions, triangles, meshes, chunks, scratch: Mutex::new(Scratch::default()) }
+    }
+
+    /// Triangles it draws from.
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Renders z-depth (metres, 0 where nothing is drawn) and instance ids (0 there too).
+    pub fn render(&self, pose: &Pose, k: &Intrinsics) -> (DepthF32, SemanticU32) {
+        let mut depth = DepthF32 { width: 0, height: 0, data: Vec::new() };
+        let mut ids = SemanticU32 { width: 0, height: 0, data: Vec::new() };
+        self.render_into(pose, k, &mut depth, &mut ids);
+        (depth, ids)
+    }
+
+    /// Renders into existing images (resized as needed): no allocation once warm.
+    pub fn render_into(&self, pose: &Pose, k: &Intrinsics, depth: &mut DepthF32, ids: &mut SemanticU32) {
+        let (w, h) = (k.width as usize, k.height as usize);
+        (depth.width, depth.height, ids.width, ids.height) = (k.width, k.height, k.width, k.height);
+        let cam = Camera { f: k.focal(), cx: w as f32 * 0.5, cy: h as f32 * 0.5, near: k.near, far: k.far, width: w };
+        let view = pose.matrix().inverse();
+        let proj = glam::camera::rh::proj::directx::perspective(k.vfov(), w as f32 / h as f32, k.near, k.far);
+        let vp = proj * view;
+        // Chunks in the frustum; meshes with a visible chunk get their vertices transformed.
+        let mut mesh_on = vec![false; self.meshes.len()];
+        let visible: Vec<usize> = (0..self.chunks.len())
+            .filter(|&i| {
+                let c = &self.chunks[i];
+                let on = !outside_frustum(&vp, c.min, c.max);
+                mesh_on[c.mesh] |= on;
+                on
+            })
+            .collect();
+        let mut guard = self.scratch.try_lock();
+        let mut own = Scratch::default();
+        let scratch: &mut Scratch = match guard.as_deref_mut() {
+            Ok(v) => v,
+            Err(_) => &mut own,
+        };
+        scratch.sv.resize(self.positions.len(), Sv::default());
+        self.transform(&view, &cam, &mesh_on, &mut scratch.sv);
+        // The visible chunks in one contiguous share per thread (by triangle count), each drawn into
+        // its own buffers, then merged pixel by pixel: the nearest fragment wins, the smaller id on a
+        // tie, so the result does not depend on the split (or on the thread count).
+        let parts = rayon::current_num_threads().clamp(1, visible.len().max(1));
+        let total: usize = visible.iter().map(|&i| self.chunks[i].tris.len()).sum();
+        let mut shares: Vec<&[usize]> = Vec::with_capacity(parts);
+        let (mut start, mut acc) = (0, 0);
+        for (n, &i) in visible.iter().enumerate() {
+            acc += self.chunks[i].tris.len();
+            if acc * parts >= total * (shares.len() + 1) && shares.len() + 1 < parts {
+                shares.push(&visible[start..=n]);
+                start = n + 1;
+            }
+        }
+        shares.push(&visible[start..]);
+        scratch.extra.resize_with(shares.len() - 1, Default::default);
+        depth.data.clear();
+        depth.data.resize(w * h, f32::INFINITY);
+        ids.data.clear();
+        ids.data.resize(w * h, 0);
+        let sv: &[Sv] = &scratch.sv;
+        let mut targets: Vec<(&mut [f32], &mut [u32])> = vec![(&mut depth.data[..], &mut ids.data[..])];
+        for (d, s) in scratch.extra.iter_mut() {
+            d.clear();
+            d.resize(w * h, f32::INFINITY);
+            s.clear();
+            s.resize(w * h, 0);
+            targets.push((&mut d[..], &mut s[..]));
+        }
+        targets.into_par_iter().zip(shares).for_each(|((d, s), share)| {
+            let mut band = Band { y0: 0, y1: h, depth: d, ids: s };
+            for &ci in share {
+                let c = &self.chunks[ci];
+                let m = &self.meshes[c.mesh];
+                band.run(&cam, sv, &self.triangles[c.tris.clone()], m.id, m.cull_back);
+            }
+        });
+        let extra = &scratch.extra;
+        depth.data.par_chunks_mut(w * 16).zip(ids.data.par_chunks_mut(w * 16)).enumerate().for_each(|(r, (d, s))| {
+            let at = r * w * 16;
+            for (j, (z, id)) in d.iter_mut().zip(s.iter_mut()).enumerate() {
+                for (ed, es) in extra {
+                    let (ez, eid) = (ed[at + j], es[at + j]);
+                    if ez < *z || (ez == *z && eid < *id) {
+                        (*z, *id) = (ez, eid);
+                    }
+                }
+                if !z.is_finite() {
+                    *z = 0.0;
+                }
+            }
+        });
+    }
+
+    /// Transforms the vertices of the meshes marked on (in parallel over meshes).
+    fn transform(&self, view: &Mat4, cam: &Camera, on: &[bool], sv: &mut [Sv]) {
+        let mut parts: Vec<(&mut [Sv], &[Vec3])> = Vec::new();
+        let mut rest = sv;
+        let mut at = 0;
+        for (m, &on) in self.meshes.iter().zip(on) {
+            let (skip, tail) = rest.split_at_mut(m.verts.start - at);
+            let _ = skip;
+            let (mine, tail) = tail.split_at_mut(m.verts.len());
+            rest = tail;
+            at = m.verts.end;
+            if on {
+                parts.push((mine, &self.positions[m.verts.clone()]));
+            }
+        }
+        parts.into_par_iter().for_each(|(out, pos)| {
+            for (o, p) in out.iter_mut().zip(pos) {
+                let c = view.transform_point3(*p);
+                let z = -c.z;
+                *o = if z >= cam.near { cam.project(c.x, c.y, z) } else { Sv { x: c.x, y: c.y, iz: 0.0, z } };
+            }
+        });
+    }
+}

@@ -141,11 +141,13 @@ pub fn bench(
     }
     let mut r = Renderer::new(Backend::from_env())?;
     let gpu = r.upload(&s);
+    // Frames are reused across batches, as a sensor loop would (no allocation per frame).
+    let mut frames = Vec::new();
     let mut fps = |sensors: Sensors| -> Result<f64> {
-        r.render_batch(&gpu, &order[..batch.min(order.len())], &k, sensors)?;
+        r.render_batch_into(&gpu, &order[..batch.min(order.len())], &k, sensors, &mut frames)?;
         let t = Instant::now();
         for chunk in order.chunks(batch) {
-            r.render_batch(&gpu, chunk, &k, sensors)?;
+            r.render_batch_into(&gpu, chunk, &k, sensors, &mut frames)?;
         }
         Ok(order.len() as f64 / t.elapsed().as_secs_f64())
     };

@@ -573,10 +573,25 @@ impl Renderer {
         sensors: Sensors,
     ) -> Result<Vec<Frame>, RenderError> {
         let mut out = Vec::with_capacity(poses.len());
-        for chunk in poses.chunks(MAX_BATCH) {
-            self.render_chunk(scene, chunk, k, sensors, &mut out)?;
-        }
+        self.render_batch_into(scene, poses, k, sensors, &mut out)?;
         Ok(out)
+    }
+
+    /// [`Renderer::render_batch`] into `frames`, reusing their images' memory: once warm, a loop
+    /// over batches allocates nothing per frame. `frames` ends with one frame per pose.
+    pub fn render_batch_into(
+        &mut self,
+        scene: &GpuScene,
+        poses: &[Pose],
+        k: &Intrinsics,
+        sensors: Sensors,
+        frames: &mut Vec<Frame>,
+    ) -> Result<(), RenderError> {
+        frames.truncate(poses.len());
+        for (c, chunk) in poses.chunks(MAX_BATCH).enumerate() {
+            self.render_chunk(scene, chunk, k, sensors, frames, c * MAX_BATCH)?;
+        }
+        Ok(())
     }
 
     fn render_chunk(
@@ -586,6 +601,7 @@ impl Renderer {
         k: &Intrinsics,
         sensors: Sensors,
         out: &mut Vec<Frame>,
+        at: usize,
     ) -> Result<(), RenderError> {
         let proj =
             glam::camera::rh::proj::directx::perspective(k.vfov(), k.width as f32 / k.height as f32, k.near, k.far);
@@ -606,12 +622,12 @@ impl Renderer {
             vps.push(proj * view);
         }
         self.queue.write_buffer(&self.camera_buf, 0, &cams);
-        let result = self.draw_and_read(scene, &vps, k, sensors, out);
+        let result = self.draw_and_read(scene, &vps, k, sensors, out, at);
         self.scratch = (cams, vps);
         result
     }
 
-    /// Draws `vps.len()` views (cameras already uploaded) and appends their frames to `out`.
+    /// Draws `vps.len()` views (cameras already uploaded) into `out[first..]` (grown as needed).
     fn draw_and_read(
         &mut self,
         scene: &GpuScene,
@@ -619,6 +635,7 @@ impl Renderer {
         k: &Intrinsics,
         sensors: Sensors,
         out: &mut Vec<Frame>,
+        first: usize,
     ) -> Result<(), RenderError> {
         let stride = self.camera_stride as usize;
         let (w, h) = (k.width, k.height);
@@ -666,7 +683,9 @@ impl Renderer {
                 order.clear();
                 order.extend(scene.draws.iter().enumerate().filter(|(_, d)| !outside_frustum(vp, d.min, d.max)).map(
                     |(j, d)| {
-                        let dist = (eye.clamp(d.min, d.max) - eye).length_squared();
+                        // A box around the eye (the stage's rooms) goes last: it lies behind the rest.
+                        let near = eye.clamp(d.min, d.max);
+                        let dist = if near == eye { f32::INFINITY } else { (near - eye).length_squared() };
                         (dist.to_bits(), j as u32)
                     },
                 ));
@@ -722,10 +741,22 @@ impl Renderer {
                 let at = |k: usize| base + t.row[..k].iter().map(|r| (r * h) as usize).sum::<usize>();
                 let (cb, db, sb) = (at(0), at(1), at(2));
                 let (cr, dr, sr) = (t.row[0] as usize, t.row[1] as usize, t.row[2] as usize);
-                let n = if sensors.rgb { (w * h) as usize } else { 0 };
-                let mut rgb = Vec::with_capacity(n);
-                let mut depth = Vec::with_capacity(if sensors.depth { (w * h) as usize } else { 0 });
-                let mut sem = Vec::with_capacity(if sensors.semantic { (w * h) as usize } else { 0 });
+                if out.len() <= first + i {
+                    out.push(Frame {
+                        rgb: Rgb8 { width: 0, height: 0, data: Vec::new() },
+                        depth: DepthF32 { width: 0, height: 0, data: Vec::new() },
+                        semantic: SemanticU32 { width: 0, height: 0, data: Vec::new() },
+                    });
+                }
+                let f = &mut out[first + i];
+                let dims = |on: bool| if on { (w, h) } else { (0, 0) };
+                (f.rgb.width, f.rgb.height) = dims(sensors.rgb);
+                (f.depth.width, f.depth.height) = dims(sensors.depth);
+                (f.semantic.width, f.semantic.height) = dims(sensors.semantic);
+                let (rgb, depth, sem) = (&mut f.rgb.data, &mut f.depth.data, &mut f.semantic.data);
+                rgb.clear();
+                depth.clear();
+                sem.clear();
                 for y in 0..h as usize {
                     if sensors.rgb {
                         let c = &data[cb + y * cr..cb + y * cr + w as usize * 4];
@@ -740,13 +771,6 @@ impl Renderer {
                         sem.extend(s.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])));
                     }
                 }
-                let dims = |on: bool| if on { (w, h) } else { (0, 0) };
-                let ((rw, rh), (dw, dh), (sw, sh)) = (dims(sensors.rgb), dims(sensors.depth), dims(sensors.semantic));
-                out.push(Frame {
-                    rgb: Rgb8 { width: rw, height: rh, data: rgb },
-                    depth: DepthF32 { width: dw, height: dh, data: depth },
-                    semantic: SemanticU32 { width: sw, height: sh, data: sem },
-                });
             }
         }
         t.readback.unmap();

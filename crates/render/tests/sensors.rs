@@ -261,6 +261,16 @@ fn a_batch_renders_exactly_what_single_renders_do() {
         assert_eq!(b.depth, one.depth);
         assert_eq!(b.semantic, one.semantic);
     }
+    // Frames reused across calls come back the same as fresh ones.
+    let mut reused = Vec::new();
+    for _ in 0..2 {
+        r.render_batch_into(&gpu, &poses, &k, modnav_render::Sensors::ALL, &mut reused).unwrap();
+        assert_eq!(reused.len(), poses.len());
+        assert!(reused
+            .iter()
+            .zip(&batch)
+            .all(|(a, b)| a.rgb == b.rgb && a.depth == b.depth && a.semantic == b.semantic));
+    }
     // Only what is asked for is drawn and read back, with the same values as when all three are.
     let d = r.render_batch(&gpu, &poses[..2], &k, modnav_render::Sensors { rgb: false, depth: true, semantic: false });
     let d = d.unwrap();

@@ -11,7 +11,7 @@ use crate::SimError;
 use glam::{Quat, Vec3};
 use modnav_core::{DepthF32, Intrinsics, Pose, Rgb8, SemanticU32};
 use modnav_nav::Navigator;
-use modnav_render::{GpuScene, RaycastSensor, Renderer, Sensors};
+use modnav_render::{CpuRasterizer, GpuScene, RaycastSensor, Renderer, Sensors};
 use modnav_scene::Scene;
 use std::sync::Arc;
 
@@ -26,6 +26,8 @@ pub enum SensorBackend {
     Gpu(Box<Renderer>, Box<GpuScene>),
     /// The parry3d ray caster (depth and semantic only).
     Raycast(Arc<RaycastSensor>),
+    /// The CPU rasteriser (depth and semantic only; no driver, fastest on CPUs for big scenes).
+    Cpu(Arc<CpuRasterizer>),
 }
 
 impl SensorBackend {
@@ -42,6 +44,7 @@ impl SensorBackend {
             SensorBackend::None => "none".into(),
             SensorBackend::Gpu(r, _) => format!("wgpu: {}", r.adapter),
             SensorBackend::Raycast(_) => "parry3d ray cast".into(),
+            SensorBackend::Cpu(_) => "CPU rasteriser".into(),
         }
     }
 }
@@ -184,6 +187,10 @@ impl Simulator {
             }
             SensorBackend::Raycast(rc) => {
                 let (d, s) = rc.render(&camera, &self.k);
+                (None, self.which.depth.then_some(d), self.which.semantic.then_some(s))
+            }
+            SensorBackend::Cpu(cr) => {
+                let (d, s) = cr.render(&camera, &self.k);
                 (None, self.which.depth.then_some(d), self.which.semantic.then_some(s))
             }
         };

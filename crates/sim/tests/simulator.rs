@@ -128,3 +128,27 @@ fn oracle_follower_reaches_pointgoal_targets() {
         assert!(reached as f32 >= 0.99 * total as f32, "seed {seed}: {reached}/{total}");
     }
 }
+
+#[test]
+fn cpu_rasteriser_observations_match_the_ray_caster() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = generate(&GenOptions { seed: 3, rooms: 4, floors: 1, detail: 1 }, dir.path()).unwrap();
+    let scene = Arc::new(modnav_scene::load_scene(&r.scene_instance, None).unwrap());
+    let nav = Arc::new(Navigator::new(NavMesh::build(&scene, &NavSettings::objectnav()).unwrap()));
+    let cpu = SensorBackend::Cpu(Arc::new(modnav_render::CpuRasterizer::new(&scene)));
+    let rays = SensorBackend::Raycast(Arc::new(modnav_render::RaycastSensor::new(&scene).unwrap()));
+    let mut a = Simulator::new(scene.clone(), nav.clone(), AgentConfig::default(), cpu).unwrap();
+    let mut b = Simulator::new(scene, nav, AgentConfig::default(), rays).unwrap();
+    let p = open_start(&a, &mut Rng::new(9));
+    let (oa, ob) = (a.reset(p, Quat::IDENTITY).unwrap(), b.reset(p, Quat::IDENTITY).unwrap());
+    assert!(oa.rgb.is_none(), "the CPU rasteriser has no RGB");
+    let (da, db) = (oa.depth.unwrap(), ob.depth.unwrap());
+    let (sa, sb) = (oa.semantic.unwrap(), ob.semantic.unwrap());
+    assert_eq!((da.width, da.height), (db.width, db.height));
+    // Same surfaces: nearly every pixel within 2 cm and with the same id (edges may differ).
+    let n = da.data.len();
+    let close = da.data.iter().zip(&db.data).filter(|(x, y)| (*x - *y).abs() < 0.02).count();
+    let same = sa.data.iter().zip(&sb.data).filter(|(x, y)| x == y).count();
+    assert!(close * 100 >= n * 98 && same * 100 >= n * 98, "depth {close}/{n}, ids {same}/{n}");
+    assert!(da.data.iter().filter(|z| **z > 0.0).count() * 2 > n);
+}

@@ -118,7 +118,18 @@ fn parse4(s: &str) -> Result<[f32; 4], String> {
     parse_n::<4>(s)
 }
 
+/// Restores the default SIGPIPE action, so `modnav … | head` ends quietly as other Unix tools do
+/// (Rust ignores SIGPIPE, and `println!` then panics on the closed pipe).
+fn default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first in `main`, before any thread exists; SIG_DFL is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() {
+    default_sigpipe();
     let cli = Cli::parse();
     if let Some(b) = &cli.backend {
         match modnav_render::Backend::parse(b) {

@@ -157,22 +157,24 @@ impl Band<'_> {
         }
         let inv = 1.0 / area;
         let (e0, e1, e2) = (Edge::new(b, c), Edge::new(c, a), Edge::new(a, b));
+        let (x0, x1) = (x0 as usize, x1 as usize);
         for y in y0 as usize..=y1 as usize {
             let py = y as f32 + 0.5;
             let row = (y - self.y0) * cam.width;
-            for x in x0 as usize..=x1 as usize {
-                let px = x as f32 + 0.5;
+            let depth = &mut self.depth[row + x0..=row + x1];
+            let ids = &mut self.ids[row + x0..=row + x1];
+            // Branch-free over the row (the compiler vectorises it): every pixel is written back,
+            // with its old value where the triangle does not cover it or is not nearer.
+            for (j, (d, s)) in depth.iter_mut().zip(ids.iter_mut()).enumerate() {
+                let px = (x0 + j) as f32 + 0.5;
                 // Interior: all three ≥ 0 (after the orientation fix above).
                 let (w0, w1, w2) = (e0.at(px, py), e1.at(px, py), e2.at(px, py));
-                if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
-                    continue;
-                }
+                let inside = (w0 >= 0.0) & (w1 >= 0.0) & (w2 >= 0.0);
                 let z = 1.0 / ((w0 * a.iz + w1 * b.iz + w2 * c.iz) * inv);
-                let k = row + x;
-                if (z < self.depth[k] || (z == self.depth[k] && id < self.ids[k])) && z <= cam.far {
-                    self.depth[k] = z;
-                    self.ids[k] = id;
-                }
+                let nearer = (z < *d) | ((z == *d) & (id < *s));
+                let take = inside & nearer & (z <= cam.far);
+                *d = if take { z } else { *d };
+                *s = if take { id } else { *s };
             }
         }
     }

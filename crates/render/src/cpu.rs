@@ -1,6 +1,6 @@
 //! A CPU rasteriser for z-depth and instance ids: no graphics driver, and on CPU-only machines
 //! the fastest depth sensor for big scenes (Mesa's llvmpipe/lavapipe shade vertices on one
-//! thread; this splits the image into row bands over rayon's threads).
+//! thread; this splits the visible triangles over rayon's threads and merges their images).
 //!
 //! Same conventions as the wgpu renderer: pixel centres at `(i + 0.5, j + 0.5)`, depth is the
 //! z-depth in metres (1/z is interpolated linearly in screen space, as the GPU's perspective-correct
@@ -35,8 +35,8 @@ struct MeshRange {
     cull_back: bool,
 }
 
-/// A transformed vertex: screen `(x, y)` in pixels, `1/z` and the z-depth `z`; where `z` is in
-/// front of the near plane, `(x, y)` hold the camera-frame x and y instead (for clipping).
+/// A transformed vertex: screen `(x, y)` in pixels, `1/z` and the z-depth `z`; where `z` is
+/// nearer than the near plane, `(x, y)` hold the camera-frame x and y instead (for clipping).
 #[derive(Clone, Copy, Default)]
 struct Sv {
     x: f32,
@@ -51,7 +51,7 @@ pub struct CpuRasterizer {
     triangles: Vec<[u32; 3]>,
     meshes: Vec<MeshRange>,
     chunks: Vec<Chunk>,
-    /// Transformed vertices, reused across frames.
+    /// Working buffers, reused across frames.
     scratch: Mutex<Scratch>,
 }
 
@@ -88,21 +88,27 @@ impl Camera {
     }
 }
 
-/// One band of rows being drawn.
-struct Band<'a> {
-    y0: usize,
-    y1: usize,
+/// Whether a fragment at depth `z` with id `id` replaces the one stored (`cur_z`, `cur_id`): the
+/// nearer wins, the smaller id on an exact tie, so the result does not depend on drawing order.
+#[inline(always)]
+fn nearer(z: f32, id: u32, cur_z: f32, cur_id: u32) -> bool {
+    (z < cur_z) | ((z == cur_z) & (id < cur_id))
+}
+
+/// The depth and id images one share of the triangles is drawn into.
+struct Target<'a> {
+    height: usize,
     depth: &'a mut [f32],
     ids: &'a mut [u32],
 }
 
-impl Band<'_> {
+impl Target<'_> {
     /// Draws a run of triangles. The cheap tests (in front of the near plane, facing, covering a
-    /// pixel centre of the band) run without branches on groups of 8: most triangles of a big
-    /// scene fail them, and branching on each would stall on mispredictions.
+    /// pixel centre) run without branches on groups of 8: most triangles of a big scene fail them,
+    /// and branching on each would stall on mispredictions.
     fn run(&mut self, cam: &Camera, sv: &[Sv], tris: &[[u32; 3]], id: u32, cull_back: bool) {
         const G: usize = 8;
-        let (top, bottom, right) = (self.y0 as i32, self.y1 as i32 - 1, cam.width as i32 - 1);
+        let (bottom, right) = (self.height as i32 - 1, cam.width as i32 - 1);
         for group in tris.chunks(G) {
             let mut v = [[Sv::default(); 3]; G];
             for (j, t) in group.iter().enumerate() {
@@ -113,7 +119,7 @@ impl Band<'_> {
             for j in 0..G {
                 let [a, b, c] = v[j];
                 let front = (a.z >= cam.near) as u8 + (b.z >= cam.near) as u8 + (c.z >= cam.near) as u8;
-                let y0 = ceil_at_least(a.y.min(b.y).min(c.y) - 0.5, top);
+                let y0 = ceil_at_least(a.y.min(b.y).min(c.y) - 0.5, 0);
                 let y1 = floor_at_most(a.y.max(b.y).max(c.y) - 0.5, bottom);
                 let x0 = ceil_at_least(a.x.min(b.x).min(c.x) - 0.5, 0);
                 let x1 = floor_at_most(a.x.max(b.x).max(c.x) - 0.5, right);
@@ -134,9 +140,9 @@ impl Band<'_> {
 
     /// Draws a screen-space triangle (vertices in front of the near plane).
     fn triangle(&mut self, cam: &Camera, a: Sv, b: Sv, c: Sv, id: u32, cull_back: bool) {
-        // Rows first (cheap, and most triangles lie outside a band), then the facing, then columns.
-        let y0 = ceil_at_least(a.y.min(b.y).min(c.y) - 0.5, self.y0 as i32);
-        let y1 = floor_at_most(a.y.max(b.y).max(c.y) - 0.5, self.y1 as i32 - 1);
+        // Rows first, then the facing, then columns.
+        let y0 = ceil_at_least(a.y.min(b.y).min(c.y) - 0.5, 0);
+        let y1 = floor_at_most(a.y.max(b.y).max(c.y) - 0.5, self.height as i32 - 1);
         if y0 > y1 {
             return;
         }
@@ -160,7 +166,7 @@ impl Band<'_> {
         let (x0, x1) = (x0 as usize, x1 as usize);
         for y in y0 as usize..=y1 as usize {
             let py = y as f32 + 0.5;
-            let row = (y - self.y0) * cam.width;
+            let row = y * cam.width;
             let depth = &mut self.depth[row + x0..=row + x1];
             let ids = &mut self.ids[row + x0..=row + x1];
             // Branch-free over the row (the compiler vectorises it): every pixel is written back,
@@ -171,8 +177,7 @@ impl Band<'_> {
                 let (w0, w1, w2) = (e0.at(px, py), e1.at(px, py), e2.at(px, py));
                 let inside = (w0 >= 0.0) & (w1 >= 0.0) & (w2 >= 0.0);
                 let z = 1.0 / ((w0 * a.iz + w1 * b.iz + w2 * c.iz) * inv);
-                let nearer = (z < *d) | ((z == *d) & (id < *s));
-                let take = inside & nearer & (z <= cam.far);
+                let take = inside & nearer(z, id, *d, *s) & (z <= cam.far);
                 *d = if take { z } else { *d };
                 *s = if take { id } else { *s };
             }
@@ -181,33 +186,27 @@ impl Band<'_> {
 
     /// Clips a triangle with a vertex behind the near plane, then draws what is left.
     fn clipped(&mut self, cam: &Camera, t: [Sv; 3], id: u32, cull_back: bool) {
-        let p: Vec<Vec3> = t
-            .iter()
-            .map(|v| {
-                let (x, y) = cam.camera_xy(v);
-                Vec3::new(x, y, v.z)
-            })
-            .collect();
-        let mut poly: Vec<Vec3> = Vec::with_capacity(4);
+        let p = t.map(|v| {
+            let (x, y) = cam.camera_xy(&v);
+            Vec3::new(x, y, v.z)
+        });
+        // A triangle clipped by one plane keeps at most 4 vertices.
+        let (mut poly, mut n) = ([Sv::default(); 4], 0);
         for i in 0..3 {
             let (s, e) = (p[i], p[(i + 1) % 3]);
             let (si, ei) = (s.z >= cam.near, e.z >= cam.near);
             if si {
-                poly.push(s);
+                poly[n] = cam.project(s.x, s.y, s.z);
+                n += 1;
             }
             if si != ei {
-                let t = (cam.near - s.z) / (e.z - s.z);
-                let mut q = s + (e - s) * t;
-                q.z = cam.near;
-                poly.push(q);
+                let q = s + (e - s) * ((cam.near - s.z) / (e.z - s.z));
+                poly[n] = cam.project(q.x, q.y, cam.near);
+                n += 1;
             }
         }
-        if poly.len() < 3 {
-            return;
-        }
-        let sv: Vec<Sv> = poly.iter().map(|q| cam.project(q.x, q.y, q.z)).collect();
-        for i in 1..sv.len() - 1 {
-            self.triangle(cam, sv[0], sv[i], sv[i + 1], id, cull_back);
+        for i in 1..n.saturating_sub(1) {
+            self.triangle(cam, poly[0], poly[i], poly[i + 1], id, cull_back);
         }
     }
 }
@@ -288,7 +287,7 @@ impl CpuRasterizer {
         (depth, ids)
     }
 
-    /// Renders into existing images (resized as needed): no allocation once warm.
+    /// Renders into existing images (resized as needed), reusing their memory and the working buffers.
     pub fn render_into(&self, pose: &Pose, k: &Intrinsics, depth: &mut DepthF32, ids: &mut SemanticU32) {
         let (w, h) = (k.width as usize, k.height as usize);
         (depth.width, depth.height, ids.width, ids.height) = (k.width, k.height, k.width, k.height);
@@ -344,11 +343,11 @@ impl CpuRasterizer {
             targets.push((&mut d[..], &mut s[..]));
         }
         targets.into_par_iter().zip(shares).for_each(|((d, s), share)| {
-            let mut band = Band { y0: 0, y1: h, depth: d, ids: s };
+            let mut target = Target { height: h, depth: d, ids: s };
             for &ci in share {
                 let c = &self.chunks[ci];
                 let m = &self.meshes[c.mesh];
-                band.run(&cam, sv, &self.triangles[c.tris.clone()], m.id, m.cull_back);
+                target.run(&cam, sv, &self.triangles[c.tris.clone()], m.id, m.cull_back);
             }
         });
         let extra = &scratch.extra;
@@ -357,7 +356,7 @@ impl CpuRasterizer {
             for (j, (z, id)) in d.iter_mut().zip(s.iter_mut()).enumerate() {
                 for (ed, es) in extra {
                     let (ez, eid) = (ed[at + j], es[at + j]);
-                    if ez < *z || (ez == *z && eid < *id) {
+                    if nearer(ez, eid, *z, *id) {
                         (*z, *id) = (ez, eid);
                     }
                 }
@@ -371,14 +370,11 @@ impl CpuRasterizer {
     /// Transforms the vertices of the meshes marked on (in parallel over meshes).
     fn transform(&self, view: &Mat4, cam: &Camera, on: &[bool], sv: &mut [Sv]) {
         let mut parts: Vec<(&mut [Sv], &[Vec3])> = Vec::new();
+        // The meshes' vertex ranges tile `positions` in order (see `new`).
         let mut rest = sv;
-        let mut at = 0;
         for (m, &on) in self.meshes.iter().zip(on) {
-            let (skip, tail) = rest.split_at_mut(m.verts.start - at);
-            let _ = skip;
-            let (mine, tail) = tail.split_at_mut(m.verts.len());
+            let (mine, tail) = rest.split_at_mut(m.verts.len());
             rest = tail;
-            at = m.verts.end;
             if on {
                 parts.push((mine, &self.positions[m.verts.clone()]));
             }

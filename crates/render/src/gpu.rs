@@ -151,14 +151,19 @@ pub struct Renderer {
     camera_buf: wgpu::Buffer,
     camera_bg: wgpu::BindGroup,
     camera_stride: u32,
-    /// Per-submission scratch: camera uniforms and view-projections.
-    scratch: (Vec<u8>, Vec<glam::Mat4>),
+    /// Per-submission scratch: camera uniforms, and each view's view-projection and eye.
+    scratch: (Vec<u8>, Vec<(glam::Mat4, glam::Vec3)>),
     material_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     targets: Option<Targets>,
     unlit: bool,
     /// Per-view scratch: visible draws as (distance key, draw index), nearest first.
     order: Vec<(u32, u32)>,
+}
+
+/// Index into `Renderer::pipelines` of the sensor set `mask` with or without back-face culling.
+fn pipeline_slot(mask: usize, cull: bool) -> usize {
+    mask * 2 + cull as usize
 }
 
 /// The most poses one submission renders ([`Renderer::render_batch`] splits longer lists).
@@ -333,7 +338,7 @@ impl Renderer {
     /// The pipeline drawing only the targets of `mask` (bit 0 RGB, 1 depth, 2 semantic; the others
     /// are left unbound and their shading is compiled out), culling back faces or not.
     fn pipeline(&mut self, mask: usize, cull: bool) -> &wgpu::RenderPipeline {
-        let slot = mask * 2 + cull as usize;
+        let slot = pipeline_slot(mask, cull);
         if self.pipelines[slot].is_none() {
             let on = |bit: usize| mask & (1 << bit) != 0;
             let vertex_layout = wgpu::VertexBufferLayout {
@@ -601,7 +606,7 @@ impl Renderer {
         k: &Intrinsics,
         sensors: Sensors,
         out: &mut Vec<Frame>,
-        at: usize,
+        first: usize,
     ) -> Result<(), RenderError> {
         let proj =
             glam::camera::rh::proj::directx::perspective(k.vfov(), k.width as f32 / k.height as f32, k.near, k.far);
@@ -619,19 +624,20 @@ impl Renderer {
             };
             cams[i * stride..i * stride + std::mem::size_of::<CameraUniform>()]
                 .copy_from_slice(bytemuck::bytes_of(&cam));
-            vps.push(proj * view);
+            vps.push((proj * view, pose.position));
         }
         self.queue.write_buffer(&self.camera_buf, 0, &cams);
-        let result = self.draw_and_read(scene, &vps, k, sensors, out, at);
+        let result = self.draw_and_read(scene, &vps, k, sensors, out, first);
         self.scratch = (cams, vps);
         result
     }
 
-    /// Draws `vps.len()` views (cameras already uploaded) into `out[first..]` (grown as needed).
+    /// Draws `vps.len()` views (view-projection and eye; cameras already uploaded) into `out[first..]`
+    /// (grown as needed).
     fn draw_and_read(
         &mut self,
         scene: &GpuScene,
-        vps: &[glam::Mat4],
+        vps: &[(glam::Mat4, glam::Vec3)],
         k: &Intrinsics,
         sensors: Sensors,
         out: &mut Vec<Frame>,
@@ -651,7 +657,7 @@ impl Renderer {
         let mut enc = self.device.create_command_encoder(&Default::default());
         let wanted = [sensors.rgb, sensors.depth, sensors.semantic];
         let mut order = std::mem::take(&mut self.order);
-        for (i, vp) in vps.iter().enumerate() {
+        for (i, (vp, eye)) in vps.iter().enumerate() {
             {
                 let v = &t.views[i];
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -679,13 +685,12 @@ impl Renderer {
                 let (mut bound, mut culled) = (usize::MAX, None);
                 // Visible draws nearest first: the depth test then rejects hidden fragments before
                 // they are shaded (software rasterisers gain most at high resolutions).
-                let eye = vp.inverse().project_point3(glam::Vec3::new(0.0, 0.0, 0.0));
                 order.clear();
                 order.extend(scene.draws.iter().enumerate().filter(|(_, d)| !outside_frustum(vp, d.min, d.max)).map(
                     |(j, d)| {
                         // A box around the eye (the stage's rooms) goes last: it lies behind the rest.
                         let near = eye.clamp(d.min, d.max);
-                        let dist = if near == eye { f32::INFINITY } else { (near - eye).length_squared() };
+                        let dist = if near == *eye { f32::INFINITY } else { (near - *eye).length_squared() };
                         (dist.to_bits(), j as u32)
                     },
                 ));
@@ -695,7 +700,7 @@ impl Renderer {
                     if let Some(bg) = scene.materials.get(d.material) {
                         let cull = !scene.double_sided.get(d.material).copied().unwrap_or(true);
                         if culled != Some(cull) {
-                            let p = self.pipelines[mask * 2 + cull as usize].as_ref().expect("made above");
+                            let p = self.pipelines[pipeline_slot(mask, cull)].as_ref().expect("made above");
                             pass.set_pipeline(p);
                             culled = Some(cull);
                         }

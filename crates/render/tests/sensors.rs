@@ -106,47 +106,40 @@ fn wall_at_known_distance_gives_that_z_depth_everywhere() {
     }
 }
 
-#[test]
-fn a_point_projects_to_the_pinhole_pixel() {
-    let Some(mut r) = renderer() else { return };
+/// A 4 cm cube (id 7) at a known camera-frame point, seen from a turned and moved camera at
+/// 640×480/79° and 256²/90°: `render` must put it on the pinhole pixel, its centroid within a pixel.
+fn check_pinhole_projection(mut render: impl FnMut(&Scene, &Pose, &Intrinsics) -> SemanticU32) {
     for (w, h, hfov) in [(640u32, 480u32, 79.0f32), (256, 256, 90.0)] {
         let k = Intrinsics::from_hfov_deg(w, h, hfov).unwrap();
-        // A 4 cm cube centred at a camera-frame point up and to the right, 4 m ahead.
+        // Up and to the right, 4 m ahead; the cube sits at the world point pose · p.
         let p = Vec3::new(0.9, 0.6, -4.0);
-        // Camera turned and moved: the cube sits at the world point pose · p.
         let pose = Pose::new(Vec3::new(1.0, 1.5, -2.0), Quat::from_rotation_y(0.7));
-        let world: Vec<(MeshBuilder, usize, Option<u32>)> = {
-            let mut b = MeshBuilder::default();
-            let c = pose.transform_point(p);
-            b.aabox(c - Vec3::splat(0.02), c + Vec3::splat(0.02), 1);
-            vec![(b, 0, Some(7))]
-        };
-        let s = scene(world, grey(), vec![]);
-        let gpu = r.upload(&s);
-        let f = r.render(&gpu, &pose, &k).unwrap();
+        let mut b = MeshBuilder::default();
+        let c = pose.transform_point(p);
+        b.aabox(c - Vec3::splat(0.02), c + Vec3::splat(0.02), 1);
+        let ids = render(&scene(vec![(b, 0, Some(7))], grey(), vec![]), &pose, &k);
         // Pinhole by hand: u = W/2 + f·x/(−z), v = H/2 − f·y/(−z).
         let fl = (w as f32 / 2.0) / (hfov.to_radians() / 2.0).tan();
         let uv = Vec2::new(w as f32 / 2.0 + fl * p.x / 4.0, h as f32 / 2.0 - fl * p.y / 4.0);
         let (u, v) = (uv.x.floor() as u32, uv.y.floor() as u32);
-        assert_eq!(f.semantic.get(u, v), Some(&7), "{w}x{h}: expected the cube at pixel ({u}, {v})");
-        // Its centroid matches within a pixel.
-        let (mut sx, mut sy, mut n) = (0f32, 0f32, 0f32);
-        for y in 0..h {
-            for x in 0..w {
-                if f.semantic.get(x, y) == Some(&7) {
-                    sx += x as f32 + 0.5;
-                    sy += y as f32 + 0.5;
-                    n += 1.0;
-                }
-            }
-        }
-        assert!(
-            n > 0.0 && ((sx / n) - uv.x).abs() < 1.0 && ((sy / n) - uv.y).abs() < 1.0,
-            "centroid ({}, {}) vs {uv:?}",
-            sx / n,
-            sy / n
-        );
+        assert_eq!(ids.get(u, v), Some(&7), "{w}x{h}: expected the cube at pixel ({u}, {v})");
+        let px: Vec<(f32, f32)> = (0..w * h)
+            .filter(|i| ids.data[*i as usize] == 7)
+            .map(|i| ((i % w) as f32 + 0.5, (i / w) as f32 + 0.5))
+            .collect();
+        let n = px.len() as f32;
+        let (cx, cy) = (px.iter().map(|p| p.0).sum::<f32>() / n, px.iter().map(|p| p.1).sum::<f32>() / n);
+        assert!(n > 0.0 && (cx - uv.x).abs() < 1.0 && (cy - uv.y).abs() < 1.0, "centroid ({cx}, {cy}) vs {uv:?}");
     }
+}
+
+#[test]
+fn a_point_projects_to_the_pinhole_pixel() {
+    let Some(mut r) = renderer() else { return };
+    check_pinhole_projection(|s, pose, k| {
+        let gpu = r.upload(s);
+        r.render(&gpu, pose, k).unwrap().semantic
+    });
 }
 
 #[test]
@@ -367,25 +360,7 @@ fn cpu_rasteriser_wall_and_a_floor_clipped_at_the_near_plane_give_the_analytic_z
 
 #[test]
 fn cpu_rasteriser_projects_a_point_to_the_pinhole_pixel() {
-    for (w, h, hfov) in [(640u32, 480u32, 79.0f32), (256, 256, 90.0)] {
-        let k = Intrinsics::from_hfov_deg(w, h, hfov).unwrap();
-        let p = Vec3::new(0.9, 0.6, -4.0);
-        let pose = Pose::new(Vec3::new(1.0, 1.5, -2.0), Quat::from_rotation_y(0.7));
-        let mut b = MeshBuilder::default();
-        let c = pose.transform_point(p);
-        b.aabox(c - Vec3::splat(0.02), c + Vec3::splat(0.02), 1);
-        let (_, ids) = CpuRasterizer::new(&scene(vec![(b, 0, Some(7))], grey(), vec![])).render(&pose, &k);
-        let fl = (w as f32 / 2.0) / (hfov.to_radians() / 2.0).tan();
-        let uv = Vec2::new(w as f32 / 2.0 + fl * p.x / 4.0, h as f32 / 2.0 - fl * p.y / 4.0);
-        assert_eq!(ids.get(uv.x.floor() as u32, uv.y.floor() as u32), Some(&7), "{w}x{h}: cube not at {uv:?}");
-        let px: Vec<(f32, f32)> = (0..w * h)
-            .filter(|i| ids.data[*i as usize] == 7)
-            .map(|i| ((i % w) as f32 + 0.5, (i / w) as f32 + 0.5))
-            .collect();
-        let n = px.len() as f32;
-        let (cx, cy) = (px.iter().map(|p| p.0).sum::<f32>() / n, px.iter().map(|p| p.1).sum::<f32>() / n);
-        assert!((cx - uv.x).abs() < 1.0 && (cy - uv.y).abs() < 1.0, "centroid ({cx}, {cy}) vs {uv:?}");
-    }
+    check_pinhole_projection(|s, pose, k| CpuRasterizer::new(s).render(pose, k).1);
 }
 
 /// A wall at z = −2 from −3 to 3 m in x and y as an n×n grid of quads split along a diagonal;

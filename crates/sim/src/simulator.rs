@@ -178,21 +178,18 @@ impl Simulator {
     /// Renders the current view.
     pub fn observe(&mut self, collided: bool) -> Result<Observation, SimError> {
         let camera = self.state.camera(self.config.sensor_height);
+        let which = self.which;
+        // Depth + semantic sensors: no RGB, and only what `which` asks for.
+        let depth_only =
+            |(d, s): (DepthF32, SemanticU32)| (None, which.depth.then_some(d), which.semantic.then_some(s));
         let (rgb, depth, semantic) = match &mut self.sensors {
             SensorBackend::None => (None, None, None),
             SensorBackend::Gpu(r, g) => {
-                let f = r.render_sensors(g, &camera, &self.k, self.which)?;
-                let w = self.which;
-                (w.rgb.then_some(f.rgb), w.depth.then_some(f.depth), w.semantic.then_some(f.semantic))
+                let f = r.render_sensors(g, &camera, &self.k, which)?;
+                (which.rgb.then_some(f.rgb), which.depth.then_some(f.depth), which.semantic.then_some(f.semantic))
             }
-            SensorBackend::Raycast(rc) => {
-                let (d, s) = rc.render(&camera, &self.k);
-                (None, self.which.depth.then_some(d), self.which.semantic.then_some(s))
-            }
-            SensorBackend::Cpu(cr) => {
-                let (d, s) = cr.render(&camera, &self.k);
-                (None, self.which.depth.then_some(d), self.which.semantic.then_some(s))
-            }
+            SensorBackend::Raycast(rc) => depth_only(rc.render(&camera, &self.k)),
+            SensorBackend::Cpu(cr) => depth_only(cr.render(&camera, &self.k)),
         };
         let (gps, compass) = self.gps_compass();
         Ok(Observation { rgb, depth, semantic, gps, compass, state: self.state, camera, collided })

@@ -420,8 +420,9 @@ impl EmbeddingGridMap {
         self.query.as_ref().map(|q| self.scores_for(q)).unwrap_or_default()
     }
 
-    /// Per-cell scores for `query` (checked as [`Queryable::set_query`] checks it), leaving the
-    /// map's own query alone: one map answers many queries without being copied.
+    /// Per-cell scores for `query`, leaving the map's own query alone: one map answers many
+    /// queries without being copied. Unchecked: call [`EmbeddingGridMap::check_query`] first (as
+    /// [`EmbeddingGridMap::top_k_for`] does).
     pub fn scores_for(&self, query: &Query) -> Vec<(Cell, f32)> {
         self.cells.iter().map(|(c, e)| (*c, score(query, &e.emb))).collect()
     }

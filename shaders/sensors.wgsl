@@ -9,12 +9,15 @@ struct Camera {
 
 struct Material {
     base_color: vec4<f32>,
-    // x: 1 = sample the base-colour texture, 0 = untextured (the sample is skipped)
+    // x: 1 = has a base-colour texture (the pipeline constant TEXTURED decides the sample), y/z/w: unused
     flags: vec4<f32>,
 };
 
 // 0 when the pipeline has no RGB target: texture sampling and lighting are compiled out.
 override SHADE_RGB: f32 = 1.0;
+// 1 for materials with a base-colour texture. A pipeline constant, not a uniform: software
+// rasterisers run both sides of a branch under a mask, so a uniform flag would still sample.
+override TEXTURED: f32 = 1.0;
 
 @group(0) @binding(0) var<uniform> camera: Camera;
 @group(1) @binding(0) var<uniform> material: Material;
@@ -31,7 +34,8 @@ struct VertexIn {
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) view_z: f32,
-    @location(1) normal: vec3<f32>,
+    // Lambert + ambient factor, computed per vertex (Gouraud): one varying instead of a normal.
+    @location(1) shade: f32,
     @location(2) uv: vec2<f32>,
     @location(3) @interpolate(flat) instance: u32,
 };
@@ -43,7 +47,12 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.clip = camera.view_proj * world;
     // For a perspective projection clip.w is the distance along the optical axis (−z_view).
     out.view_z = out.clip.w;
-    out.normal = v.normal;
+    out.shade = 1.0;
+    if (SHADE_RGB > 0.5 && camera.flags.x < 0.5) {
+        let light = normalize(vec3<f32>(0.3, 1.0, 0.2));
+        let n = v.normal * inverseSqrt(max(dot(v.normal, v.normal), 1e-20));
+        out.shade = 0.35 + 0.65 * abs(dot(n, light));
+    }
     out.uv = v.uv;
     out.instance = v.instance;
     return out;
@@ -57,17 +66,12 @@ struct FragOut {
 
 fn shade(in: VertexOut) -> FragOut {
     var out: FragOut;
-    // A uniform branch (the flag is a uniform), so the implicit-derivative sample stays legal.
+    // A branch on pipeline constants (uniform), so the implicit-derivative sample stays legal.
     var albedo = material.base_color;
-    if (SHADE_RGB > 0.5 && material.flags.x > 0.5) {
+    if (SHADE_RGB > 0.5 && TEXTURED > 0.5) {
         albedo = textureSample(base_tex, base_sampler, in.uv) * material.base_color;
     }
-    var shade = 1.0;
-    if (SHADE_RGB > 0.5 && camera.flags.x < 0.5) {
-        let light = normalize(vec3<f32>(0.3, 1.0, 0.2));
-        shade = 0.35 + 0.65 * abs(dot(normalize(in.normal), light));
-    }
-    out.color = vec4<f32>(albedo.rgb * shade, 1.0);
+    out.color = vec4<f32>(albedo.rgb * in.shade, 1.0);
     out.depth = in.view_z;
     out.semantic = in.instance;
     return out;

@@ -119,6 +119,8 @@ pub struct GpuScene {
     draws: Vec<Draw>,
     materials: Vec<wgpu::BindGroup>,
     double_sided: Vec<bool>,
+    /// Per material: has a base-colour texture (drawn with the sampling pipeline).
+    textured: Vec<bool>,
 }
 
 struct Targets {
@@ -145,7 +147,7 @@ pub struct Renderer {
     pub adapter: String,
     shader: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
-    /// Per sensor set (bit 0 RGB, 1 depth, 2 semantic) × back-face culling, made on first use.
+    /// Per sensor set (bit 0 RGB, 1 depth, 2 semantic) × back-face culling × texture, made on first use.
     pipelines: Vec<Option<wgpu::RenderPipeline>>,
     depth_format: wgpu::TextureFormat,
     camera_buf: wgpu::Buffer,
@@ -161,9 +163,10 @@ pub struct Renderer {
     order: Vec<(u32, u32)>,
 }
 
-/// Index into `Renderer::pipelines` of the sensor set `mask` with or without back-face culling.
-fn pipeline_slot(mask: usize, cull: bool) -> usize {
-    mask * 2 + cull as usize
+/// Index into `Renderer::pipelines` of the sensor set `mask` with or without back-face culling,
+/// sampling a texture or not.
+fn pipeline_slot(mask: usize, cull: bool, textured: bool) -> usize {
+    (mask * 2 + cull as usize) * 2 + textured as usize
 }
 
 /// The most poses one submission renders ([`Renderer::render_batch`] splits longer lists).
@@ -321,7 +324,7 @@ impl Renderer {
             adapter: adapter_name,
             shader,
             layout,
-            pipelines: (0..16).map(|_| None).collect(),
+            pipelines: (0..32).map(|_| None).collect(),
             depth_format,
             camera_buf,
             camera_bg,
@@ -337,8 +340,8 @@ impl Renderer {
 
     /// The pipeline drawing only the targets of `mask` (bit 0 RGB, 1 depth, 2 semantic; the others
     /// are left unbound and their shading is compiled out), culling back faces or not.
-    fn pipeline(&mut self, mask: usize, cull: bool) -> &wgpu::RenderPipeline {
-        let slot = pipeline_slot(mask, cull);
+    fn pipeline(&mut self, mask: usize, cull: bool, textured: bool) -> &wgpu::RenderPipeline {
+        let slot = pipeline_slot(mask, cull, textured);
         if self.pipelines[slot].is_none() {
             let on = |bit: usize| mask & (1 << bit) != 0;
             let vertex_layout = wgpu::VertexBufferLayout {
@@ -349,7 +352,8 @@ impl Renderer {
             let target = |bit: usize, format| {
                 on(bit).then_some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })
             };
-            let constants = [("SHADE_RGB", if on(0) { 1.0 } else { 0.0 })];
+            let flag = |b: bool| if b { 1.0 } else { 0.0 };
+            let constants = [("SHADE_RGB", flag(on(0))), ("TEXTURED", flag(on(0) && textured))];
             let compilation_options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
             let bits = self.depth_format != DEPTH_LIN;
             let p = self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -472,7 +476,8 @@ impl Renderer {
             })
             .collect();
         let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
-        GpuScene { vertices: vbuf, indices: ibuf, draws, materials, double_sided }
+        let textured = scene.materials.iter().map(|m| m.base_color_texture.is_some()).collect();
+        GpuScene { vertices: vbuf, indices: ibuf, draws, materials, double_sided, textured }
     }
 
     fn texture(&self, t: &modnav_scene::Texture) -> wgpu::TextureView {
@@ -650,8 +655,9 @@ impl Renderer {
             0 => 7,
             m => m,
         };
-        self.pipeline(mask, false);
-        self.pipeline(mask, true);
+        for v in 0..4 {
+            self.pipeline(mask, v & 1 != 0, v & 2 != 0);
+        }
         self.targets(w, h, vps.len() as u32);
         let t = self.targets.as_ref().expect("targets");
         let mut enc = self.device.create_command_encoder(&Default::default());
@@ -682,7 +688,7 @@ impl Renderer {
                 pass.set_bind_group(0, &self.camera_bg, &[(i * stride) as u32]);
                 pass.set_vertex_buffer(0, scene.vertices.slice(..));
                 pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-                let (mut bound, mut culled) = (usize::MAX, None);
+                let (mut bound, mut variant) = (usize::MAX, None);
                 // Visible draws nearest first: the depth test then rejects hidden fragments before
                 // they are shaded (software rasterisers gain most at high resolutions).
                 order.clear();
@@ -699,10 +705,11 @@ impl Renderer {
                     let d = &scene.draws[j as usize];
                     if let Some(bg) = scene.materials.get(d.material) {
                         let cull = !scene.double_sided.get(d.material).copied().unwrap_or(true);
-                        if culled != Some(cull) {
-                            let p = self.pipelines[pipeline_slot(mask, cull)].as_ref().expect("made above");
+                        let textured = scene.textured.get(d.material).copied().unwrap_or(false);
+                        if variant != Some((cull, textured)) {
+                            let p = self.pipelines[pipeline_slot(mask, cull, textured)].as_ref().expect("made above");
                             pass.set_pipeline(p);
-                            culled = Some(cull);
+                            variant = Some((cull, textured));
                         }
                         if bound != d.material {
                             pass.set_bind_group(1, bg, &[]);

@@ -173,6 +173,48 @@ fn srgb_mid_grey_and_checker_orientation() {
     assert!(close(at(159, 159), [128, 128, 128]), "sRGB mid-grey reads back as {:?}", at(159, 159));
 }
 
+/// The standard sRGB transfer functions (IEC 61966-2-1), written out here independently of the renderer.
+fn encode_srgb(v: f32) -> f32 {
+    if v <= 0.0031308 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+fn decode_srgb(v: f32) -> f32 {
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+#[test]
+fn lambert_and_ambient_lighting_of_untextured_and_textured_quads() {
+    let Some(mut r) = renderer() else { return };
+    // The quad faces +Z; the light comes from normalize(0.3, 1, 0.2); shade = 0.35 + 0.65·|n·l|.
+    let shade = 0.35 + 0.65 * 0.2 / (0.3f32 * 0.3 + 1.0 + 0.2 * 0.2).sqrt();
+    let solid = |v: u8| Texture { name: "solid".into(), width: 2, height: 2, rgba8: [v, v, v, 255].repeat(4) };
+    let centre = |f: &modnav_render::Frame| f.rgb.get(128, 128).copied().unwrap();
+    // Untextured: linear base colour 0.5 (the white texture bound beside it is not sampled).
+    let mat =
+        Material { name: "m".into(), base_color: [0.5, 0.5, 0.5, 1.0], base_color_texture: None, double_sided: true };
+    let want = (encode_srgb(0.5 * shade) * 255.0).round();
+    let got = centre(&render_textured_quad(&mut r, -2.0, mat, solid(0)));
+    assert!(got.iter().all(|&c| (c as f32 - want).abs() <= 2.0), "untextured: {got:?}, expected {want}");
+    // Textured: sRGB 200 decoded to linear, times the base colour 0.8, times the shade.
+    let mat = Material {
+        name: "t".into(),
+        base_color: [0.8, 0.8, 0.8, 1.0],
+        base_color_texture: Some(0),
+        double_sided: true,
+    };
+    let want = (encode_srgb(decode_srgb(200.0 / 255.0) * 0.8 * shade) * 255.0).round();
+    let got = centre(&render_textured_quad(&mut r, -2.0, mat, solid(200)));
+    assert!(got.iter().all(|&c| (c as f32 - want).abs() <= 2.0), "textured: {got:?}, expected {want}");
+}
+
 /// Depth and semantic of `render` against the ray-cast reference from six poses in a generated
 /// apartment, one-pixel silhouette edges excluded: (median |Δdepth|, share within 2 cm, share of equal ids).
 fn agreement_with_reference(

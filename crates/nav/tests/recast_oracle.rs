@@ -97,6 +97,16 @@ fn islands(p: &PolygonNavmesh) -> usize {
 /// within a cell of Recast's boundary may fall outside them), with modnav's geodesic and the
 /// Recast+polyanya path length.
 fn geodesic_pairs(ours: &Navigator, mesh: &polyanya::Mesh, seed: u64, n: usize) -> Vec<(Vec3, Vec3, f32, f32)> {
+    geodesic_paths(ours, mesh, seed, n).into_iter().map(|(a, b, g, r, _)| (a, b, g, r)).collect()
+}
+
+/// As [`geodesic_pairs`], with Recast+polyanya's path (XZ polyline) as well.
+fn geodesic_paths(
+    ours: &Navigator,
+    mesh: &polyanya::Mesh,
+    seed: u64,
+    n: usize,
+) -> Vec<(Vec3, Vec3, f32, f32, Vec<Vec2>)> {
     let mut rng = Rng::new(seed);
     let mut out = Vec::with_capacity(n);
     while out.len() < n {
@@ -107,9 +117,39 @@ fn geodesic_pairs(ours: &Navigator, mesh: &polyanya::Mesh, seed: u64, n: usize) 
             continue;
         }
         let Some(path) = mesh.path(a2, b2) else { continue };
-        out.push((a, b, ours.geodesic_distance(a, b), path.length));
+        let mut line = vec![a2];
+        line.extend(path.path.iter().copied());
+        out.push((a, b, ours.geodesic_distance(a, b), path.length, line));
     }
     out
+}
+
+/// An XZ polyline on the floor at height `y`.
+fn flat(line: &[Vec2], y: f32) -> Vec<Vec3> {
+    line.iter().map(|p| Vec3::new(p.x, y, p.y)).collect()
+}
+
+/// Does an agent-sized cylinder (radius shrunk by `slack`, lifted by the max climb so the floor
+/// and steps do not count) standing at `p` (XZ, floor at `y`) touch the scene?
+fn cylinder_hits(tm: &parry3d::shape::TriMesh, s: &NavSettings, p: Vec2, y: f32, slack: f32) -> bool {
+    let half = (s.agent_height - s.agent_max_climb) / 2.0;
+    let cyl = parry3d::shape::Cylinder::new(half, s.agent_radius - slack);
+    let pose = parry3d::math::Pose::from_translation(glam::Vec3::new(p.x, y + s.agent_max_climb + half, p.y));
+    parry3d::query::intersection_test(&parry3d::math::Pose::IDENTITY, tm, &pose, &cyl)
+        .map(|r| r.intersecting)
+        .unwrap_or(false)
+}
+
+/// Does the agent's cylinder touch the scene anywhere along the polyline (sampled every 2 cm, the
+/// floor at each sample's height)?
+fn path_hits(tm: &parry3d::shape::TriMesh, s: &NavSettings, line: &[Vec3], slack: f32) -> bool {
+    line.windows(2).any(|w| {
+        let steps = ((w[1] - w[0]).length() / 0.02).ceil().max(1.0) as usize;
+        (0..=steps).any(|i| {
+            let p = w[0].lerp(w[1], i as f32 / steps as f32);
+            cylinder_hits(tm, s, Vec2::new(p.x, p.z), p.y, slack)
+        })
+    })
 }
 
 #[test]
@@ -137,10 +177,13 @@ fn generated_apartments_agree_with_recast() {
         assert!((oa - ra).abs() / ra < 0.05, "seed {seed}: area {oa} m² vs Recast {ra} m²");
         let mesh = polyanya::Mesh::try_from(polyanya::RecastFullMesh::new(poly, detail)).unwrap();
         let mut worst = 0f32;
+        let tm = parry3d::shape::TriMesh::new(v.clone(), t.clone()).unwrap();
         for (a, b, g, r) in geodesic_pairs(&ours, &mesh, seed, 40) {
             let err = (g - r).abs() / r;
             worst = worst.max(err);
             assert!(err < 0.02, "seed {seed}: geodesic {g} vs Recast+polyanya {r} from {a:?} to {b:?}");
+            // Physically: the agent's cylinder never touches the scene along modnav's path.
+            assert!(!path_hits(&tm, &s, &ours.find_path(a, b).points, 0.0), "seed {seed}: path {a:?} → {b:?} hits");
         }
         eprintln!(
             "seed {seed}: islands {}, area {oa:.2} vs {ra:.2} m², worst geodesic error {:.2} %",
@@ -168,15 +211,55 @@ fn scene_file_agrees_with_recast() {
     let (ra, oa) = (area(&polygons_xz(&poly)), ours.mesh.area());
     let ri = islands(&poly);
     let mesh = polyanya::Mesh::try_from(polyanya::RecastFullMesh::new(poly, detail)).unwrap();
-    let pairs = geodesic_pairs(&ours, &mesh, 7, 200);
-    let errs: Vec<f32> = pairs.iter().map(|(_, _, g, r)| (g - r).abs() / r).collect();
-    let (n, sum, worst) = (errs.len(), errs.iter().sum::<f32>(), errs.iter().cloned().fold(0f32, f32::max));
+    let pairs = geodesic_paths(&ours, &mesh, 7, 200);
+    let err = |(_, _, g, r, _): &(Vec3, Vec3, f32, f32, Vec<Vec2>)| (g - r).abs() / r;
+    let summary = |errs: &[f32]| {
+        let mut e = errs.to_vec();
+        e.sort_by(f32::total_cmp);
+        let n = e.len().max(1) as f32;
+        format!(
+            "mean {:.2} %, median {:.2} %, within 2 %: {:.0} %, worst {:.2} % over {} pairs",
+            100.0 * e.iter().sum::<f32>() / n,
+            100.0 * e.get(e.len() / 2).copied().unwrap_or(0.0),
+            100.0 * e.iter().filter(|&&x| x < 0.02).count() as f32 / n,
+            100.0 * e.last().copied().unwrap_or(0.0),
+            e.len()
+        )
+    };
+    let errs: Vec<f32> = pairs.iter().map(err).collect();
     eprintln!(
-        "{path}: Recast build {recast_s:.2} s, modnav build + graph {ours_s:.2} s; islands {} vs {ri}; area {oa:.2} vs {ra:.2} m²; geodesic error mean {:.2} %, worst {:.2} % over {n} pairs",
+        "{path}: Recast build {recast_s:.2} s, modnav build + graph {ours_s:.2} s; islands {} vs {ri}; area {oa:.2} vs {ra:.2} m²; geodesic error {}",
         ours.mesh.num_islands(),
-        100.0 * sum / n as f32,
-        100.0 * worst
+        summary(&errs)
     );
+    // Can the agent walk Recast's path? Its cylinder, thinner by a slack (so grazing does not
+    // count), is tested along the path against the scene; the floor height is the start point's.
+    let (v, t) = scene_triangles(&scene, true);
+    let tm = parry3d::shape::TriMesh::new(v, t).unwrap();
+    let ours_hit = pairs.iter().filter(|(a, b, ..)| path_hits(&tm, &s, &ours.find_path(*a, *b).points, 0.0)).count();
+    eprintln!("modnav paths that hit geometry (full radius): {ours_hit} of {}", pairs.len());
+    assert_eq!(ours_hit, 0, "modnav's paths must be walkable by the agent's cylinder");
+    for slack in [0.0, 0.02, 0.05, 0.1] {
+        let walkable: Vec<bool> =
+            pairs.iter().map(|(a, _, _, _, line)| !path_hits(&tm, &s, &flat(line, a.y), slack)).collect();
+        let split = |w: bool| -> Vec<f32> {
+            pairs.iter().zip(&walkable).filter(|(_, k)| **k == w).map(|(p, _)| err(p)).collect()
+        };
+        let shorter = pairs.iter().zip(&walkable).filter(|((_, _, g, r, _), w)| !**w && r < g).count();
+        eprintln!(
+            "slack {slack} m: pairs whose Recast path the agent can walk: geodesic error {}",
+            summary(&split(true))
+        );
+        eprintln!(
+            "slack {slack} m: pairs whose Recast path hits geometry ({shorter} shorter than modnav's): geodesic error {}",
+            summary(&split(false))
+        );
+        if let Some((a, b, g, r, _)) =
+            pairs.iter().zip(&walkable).filter(|(_, w)| **w).map(|(p, _)| p).max_by(|x, y| err(x).total_cmp(&err(y)))
+        {
+            eprintln!("  worst walkable pair: {a:?} → {b:?}: modnav {g:.3} m, Recast {r:.3} m");
+        }
+    }
 }
 
 /// Where modnav and Recast disagree on `MODNAV_ORACLE_SCENE`, is the place physically free? An
@@ -226,20 +309,13 @@ fn disagreement_with_recast_is_checked_physically() {
     {
         let (v, t) = scene_triangles(&scene, true);
         let tm = parry3d::shape::TriMesh::new(v, t).unwrap();
-        let half = (s.agent_height - s.agent_max_climb) / 2.0;
-        let cyl = parry3d::shape::Cylinder::new(half, s.agent_radius);
         let (mut recast_only, mut blocked) = (0, 0);
         for z in (0..ours.nz as u32).step_by(3) {
             for x in (0..ours.nx as u32).step_by(3) {
                 let p = Vec2::new(ours.origin.0 + (x as f32 + 0.5) * cs, ours.origin.1 + (z as f32 + 0.5) * cs);
                 if mesh.point_in_mesh(p) && !ours_set.contains(&(x, z)) {
                     recast_only += 1;
-                    let pose =
-                        parry3d::math::Pose::from_translation(glam::Vec3::new(p.x, s.agent_max_climb + half, p.y));
-                    if parry3d::query::intersection_test(&parry3d::math::Pose::IDENTITY, &tm, &pose, &cyl)
-                        .map(|r| r.intersecting)
-                        .unwrap_or(false)
-                    {
+                    if cylinder_hits(&tm, &s, p, 0.0, 0.0) {
                         blocked += 1;
                     }
                 }

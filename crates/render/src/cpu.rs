@@ -61,7 +61,14 @@ struct Scratch {
     sv: Vec<Sv>,
     /// Depth and ids of the second and later shares.
     extra: Vec<(Vec<f32>, Vec<u32>)>,
+    /// Per share: its chunks (nearest first) and its tiles' farthest depth.
+    shares: Vec<(Vec<usize>, Vec<f32>)>,
+    /// Visible chunks as (squared distance of the nearest box point, chunk).
+    order: Vec<(u32, usize)>,
 }
+
+/// Side of the square pixel tiles whose farthest depth the occlusion test reads.
+const TILE: usize = 8;
 
 struct Camera {
     f: f32,
@@ -70,6 +77,7 @@ struct Camera {
     near: f32,
     far: f32,
     width: usize,
+    height: usize,
 }
 
 impl Camera {
@@ -100,9 +108,70 @@ struct Target<'a> {
     height: usize,
     depth: &'a mut [f32],
     ids: &'a mut [u32],
+    /// Per `TILE`² tile: the farthest depth drawn so far (∞ while a pixel is empty); never below
+    /// the true value (it is only recomputed, and depths only decrease).
+    tiles: &'a mut [f32],
 }
 
 impl Target<'_> {
+    /// The pixel-centre rectangle a chunk's box can cover (x0, y0, x1, y1, inclusive) and its
+    /// nearest z-depth, or `None` when a corner is behind the near plane (no bound: draw it).
+    fn footprint(cam: &Camera, view: &Mat4, c: &Chunk) -> Option<([i32; 4], f32)> {
+        let (mut lo, mut hi, mut zmin) =
+            ((f32::INFINITY, f32::INFINITY), (f32::NEG_INFINITY, f32::NEG_INFINITY), f32::INFINITY);
+        for k in 0..8 {
+            let p = Vec3::new(
+                if k & 1 == 0 { c.min.x } else { c.max.x },
+                if k & 2 == 0 { c.min.y } else { c.max.y },
+                if k & 4 == 0 { c.min.z } else { c.max.z },
+            );
+            let q = view.transform_point3(p);
+            let z = -q.z;
+            if z < cam.near || !z.is_finite() {
+                return None;
+            }
+            let s = cam.project(q.x, q.y, z);
+            lo = (lo.0.min(s.x), lo.1.min(s.y));
+            hi = (hi.0.max(s.x), hi.1.max(s.y));
+            zmin = zmin.min(z);
+        }
+        let x0 = ceil_at_least(lo.0 - 0.5, 0);
+        let x1 = floor_at_most(hi.0 - 0.5, cam.width as i32 - 1);
+        let y0 = ceil_at_least(lo.1 - 0.5, 0);
+        let y1 = floor_at_most(hi.1 - 0.5, cam.height as i32 - 1);
+        Some(([x0, y0, x1, y1], zmin))
+    }
+
+    /// Whether nothing inside the rectangle can be nearer than `zmin`: every tile it touches
+    /// already holds only nearer depths (with a margin for rounding in the interpolated depth).
+    fn occluded(&self, cam: &Camera, r: [i32; 4], zmin: f32) -> bool {
+        if r[0] > r[2] || r[1] > r[3] {
+            return true; // covers no pixel centre
+        }
+        let tw = cam.width.div_ceil(TILE);
+        let limit = zmin * (1.0 - 1e-4);
+        (r[1] as usize / TILE..=r[3] as usize / TILE)
+            .all(|ty| (r[0] as usize / TILE..=r[2] as usize / TILE).all(|tx| self.tiles[ty * tw + tx] < limit))
+    }
+
+    /// Recomputes the farthest depth of the tiles the rectangle touches.
+    fn update_tiles(&mut self, cam: &Camera, r: [i32; 4]) {
+        if r[0] > r[2] || r[1] > r[3] {
+            return;
+        }
+        let tw = cam.width.div_ceil(TILE);
+        for ty in r[1] as usize / TILE..=r[3] as usize / TILE {
+            for tx in r[0] as usize / TILE..=r[2] as usize / TILE {
+                let (x0, x1) = (tx * TILE, ((tx + 1) * TILE).min(cam.width));
+                let mut m = 0f32;
+                for y in ty * TILE..((ty + 1) * TILE).min(self.height) {
+                    m = self.depth[y * cam.width + x0..y * cam.width + x1].iter().fold(m, |a, &d| a.max(d));
+                }
+                self.tiles[ty * tw + tx] = m;
+            }
+        }
+    }
+
     /// Draws a run of triangles. The cheap tests (in front of the near plane, facing, covering a
     /// pixel centre) run without branches on groups of 8: most triangles of a big scene fail them,
     /// and branching on each would stall on mispredictions.
@@ -291,7 +360,15 @@ impl CpuRasterizer {
     pub fn render_into(&self, pose: &Pose, k: &Intrinsics, depth: &mut DepthF32, ids: &mut SemanticU32) {
         let (w, h) = (k.width as usize, k.height as usize);
         (depth.width, depth.height, ids.width, ids.height) = (k.width, k.height, k.width, k.height);
-        let cam = Camera { f: k.focal(), cx: w as f32 * 0.5, cy: h as f32 * 0.5, near: k.near, far: k.far, width: w };
+        let cam = Camera {
+            f: k.focal(),
+            cx: w as f32 * 0.5,
+            cy: h as f32 * 0.5,
+            near: k.near,
+            far: k.far,
+            width: w,
+            height: h,
+        };
         let view = pose.matrix().inverse();
         let proj = glam::camera::rh::proj::directx::perspective(k.vfov(), w as f32 / h as f32, k.near, k.far);
         let vp = proj * view;
@@ -313,22 +390,29 @@ impl CpuRasterizer {
         };
         scratch.sv.resize(self.positions.len(), Sv::default());
         self.transform(&view, &cam, &mesh_on, &mut scratch.sv);
-        // The visible chunks in one contiguous share per thread (by triangle count), each drawn into
-        // its own buffers, then merged pixel by pixel: the nearest fragment wins, the smaller id on a
-        // tie, so the result does not depend on the split (or on the thread count).
+        // The visible chunks nearest first (by the nearest point of their box), dealt out in turn
+        // to one share per thread, so each share draws near occluders before what they hide. Each
+        // share draws into its own buffers, skipping chunks whose screen footprint its own tiles
+        // already cover with nearer depths (exact: such a chunk cannot win a pixel), and the
+        // images are merged pixel by pixel: the nearest fragment wins, the smaller id on a tie, so
+        // the result depends neither on the split nor on the thread count.
+        let eye = pose.position;
+        scratch.order.clear();
+        scratch.order.extend(visible.iter().map(|&i| {
+            let c = &self.chunks[i];
+            ((eye.clamp(c.min, c.max) - eye).length_squared().to_bits(), i)
+        }));
+        scratch.order.sort_unstable();
         let parts = rayon::current_num_threads().clamp(1, visible.len().max(1));
-        let total: usize = visible.iter().map(|&i| self.chunks[i].tris.len()).sum();
-        let mut shares: Vec<&[usize]> = Vec::with_capacity(parts);
-        let (mut start, mut acc) = (0, 0);
-        for (n, &i) in visible.iter().enumerate() {
-            acc += self.chunks[i].tris.len();
-            if acc * parts >= total * (shares.len() + 1) && shares.len() + 1 < parts {
-                shares.push(&visible[start..=n]);
-                start = n + 1;
-            }
+        let tiles = w.div_ceil(TILE) * h.div_ceil(TILE);
+        scratch.shares.resize_with(parts, Default::default);
+        for (k, (list, t)) in scratch.shares.iter_mut().enumerate() {
+            list.clear();
+            list.extend(scratch.order.iter().skip(k).step_by(parts).map(|&(_, i)| i));
+            t.clear();
+            t.resize(tiles, f32::INFINITY);
         }
-        shares.push(&visible[start..]);
-        scratch.extra.resize_with(shares.len() - 1, Default::default);
+        scratch.extra.resize_with(parts - 1, Default::default);
         depth.data.clear();
         depth.data.resize(w * h, f32::INFINITY);
         ids.data.clear();
@@ -342,27 +426,37 @@ impl CpuRasterizer {
             s.resize(w * h, 0);
             targets.push((&mut d[..], &mut s[..]));
         }
-        targets.into_par_iter().zip(shares).for_each(|((d, s), share)| {
-            let mut target = Target { height: h, depth: d, ids: s };
-            for &ci in share {
+        targets.into_par_iter().zip(scratch.shares.par_iter_mut()).for_each(|((d, s), (list, tiles))| {
+            let mut target = Target { height: h, depth: d, ids: s, tiles };
+            for &ci in list.iter() {
                 let c = &self.chunks[ci];
+                let fp = Target::footprint(&cam, &view, c);
+                if let Some((r, zmin)) = fp {
+                    if target.occluded(&cam, r, zmin) {
+                        continue;
+                    }
+                }
                 let m = &self.meshes[c.mesh];
                 target.run(&cam, sv, &self.triangles[c.tris.clone()], m.id, m.cull_back);
+                if let Some((r, _)) = fp {
+                    target.update_tiles(&cam, r);
+                }
             }
         });
         let extra = &scratch.extra;
         depth.data.par_chunks_mut(w * 16).zip(ids.data.par_chunks_mut(w * 16)).enumerate().for_each(|(r, (d, s))| {
             let at = r * w * 16;
-            for (j, (z, id)) in d.iter_mut().zip(s.iter_mut()).enumerate() {
-                for (ed, es) in extra {
-                    let (ez, eid) = (ed[at + j], es[at + j]);
-                    if nearer(ez, eid, *z, *id) {
-                        (*z, *id) = (ez, eid);
-                    }
+            // Share by share over the rows, branch-free (the compiler vectorises it).
+            for (ed, es) in extra {
+                let (ed, es) = (&ed[at..at + d.len()], &es[at..at + d.len()]);
+                for (((z, id), &ez), &eid) in d.iter_mut().zip(s.iter_mut()).zip(ed).zip(es) {
+                    let take = nearer(ez, eid, *z, *id);
+                    *z = if take { ez } else { *z };
+                    *id = if take { eid } else { *id };
                 }
-                if !z.is_finite() {
-                    *z = 0.0;
-                }
+            }
+            for z in d.iter_mut() {
+                *z = if z.is_finite() { *z } else { 0.0 };
             }
         });
     }

@@ -121,6 +121,8 @@ pub struct GpuScene {
     double_sided: Vec<bool>,
     /// Per material: has a base-colour texture (drawn with the sampling pipeline).
     textured: Vec<bool>,
+    /// The distinct (back-face culling, textured) pipeline variants the materials need.
+    variants: Vec<(bool, bool)>,
 }
 
 struct Targets {
@@ -164,9 +166,9 @@ pub struct Renderer {
 }
 
 /// Index into `Renderer::pipelines` of the sensor set `mask` with or without back-face culling,
-/// sampling a texture or not.
+/// sampling a texture or not (without RGB nothing is sampled: one pipeline for both).
 fn pipeline_slot(mask: usize, cull: bool, textured: bool) -> usize {
-    (mask * 2 + cull as usize) * 2 + textured as usize
+    (mask * 2 + cull as usize) * 2 + (textured && mask & 1 != 0) as usize
 }
 
 /// The most poses one submission renders ([`Renderer::render_batch`] splits longer lists).
@@ -475,9 +477,12 @@ impl Renderer {
                 })
             })
             .collect();
-        let double_sided = scene.materials.iter().map(|m| m.double_sided).collect();
-        let textured = scene.materials.iter().map(|m| m.base_color_texture.is_some()).collect();
-        GpuScene { vertices: vbuf, indices: ibuf, draws, materials, double_sided, textured }
+        let double_sided: Vec<bool> = scene.materials.iter().map(|m| m.double_sided).collect();
+        let textured: Vec<bool> = scene.materials.iter().map(|m| m.base_color_texture.is_some()).collect();
+        let mut variants: Vec<(bool, bool)> = double_sided.iter().zip(&textured).map(|(&d, &t)| (!d, t)).collect();
+        variants.sort_unstable();
+        variants.dedup();
+        GpuScene { vertices: vbuf, indices: ibuf, draws, materials, double_sided, textured, variants }
     }
 
     fn texture(&self, t: &modnav_scene::Texture) -> wgpu::TextureView {
@@ -655,8 +660,9 @@ impl Renderer {
             0 => 7,
             m => m,
         };
-        for v in 0..4 {
-            self.pipeline(mask, v & 1 != 0, v & 2 != 0);
+        // The (culling, texture) variants this scene's materials use, made before the pass borrows them.
+        for &(cull, textured) in &scene.variants {
+            self.pipeline(mask, cull, textured);
         }
         self.targets(w, h, vps.len() as u32);
         let t = self.targets.as_ref().expect("targets");

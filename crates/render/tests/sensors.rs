@@ -466,3 +466,71 @@ fn cpu_rasteriser_does_not_depend_on_the_thread_count() {
     }
     assert!(d1.data.iter().filter(|z| **z > 0.0).count() > d1.data.len() / 2);
 }
+
+/// CPU rasteriser against the ray-cast reference at 256²/90° from the origin, silhouette edges
+/// excluded: every id and depth equal; returns (pixels compared, object ids seen).
+fn cpu_equals_reference(s: &Scene) -> (usize, std::collections::HashSet<u32>) {
+    let k = Intrinsics::from_hfov_deg(256, 256, 90.0).unwrap();
+    let (d, ids) = CpuRasterizer::new(s).render(&Pose::IDENTITY, &k);
+    let (rd, rs) = RaycastSensor::new(s).unwrap().render(&Pose::IDENTITY, &k);
+    let (mut compared, mut seen) = (0, std::collections::HashSet::new());
+    for y in 1..255 {
+        for x in 1..255 {
+            let id = rs.get(x, y).copied().unwrap();
+            let edge = [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)]
+                .iter()
+                .any(|(dx, dy)| rs.get((x as i32 + dx) as u32, (y as i32 + dy) as u32) != Some(&id));
+            if edge {
+                continue;
+            }
+            compared += 1;
+            assert_eq!(ids.get(x, y), Some(&id), "id at ({x}, {y})");
+            let (a, b) = (d.get(x, y).copied().unwrap(), rd.get(x, y).copied().unwrap());
+            assert!((a - b).abs() < 1e-3 * b.max(1.0), "depth at ({x}, {y}): {a} vs {b}");
+            if id > 0 {
+                seen.insert(id);
+            }
+        }
+    }
+    (compared, seen)
+}
+
+/// A 10×10 lattice of 0.6 m cubes (ids 1..=100) in the plane z = −5 m, centred at height `y`.
+fn cube_lattice(y: f32) -> Vec<(MeshBuilder, usize, Option<u32>)> {
+    let mut parts = Vec::new();
+    for j in 0..10 {
+        for i in 0..10 {
+            let mut cube = MeshBuilder::default();
+            let c = Vec3::new(-4.5 + i as f32, y - 4.5 + j as f32, -5.0 - 0.7 * i as f32);
+            cube.aabox(c - Vec3::splat(0.3), c + Vec3::splat(0.3), 1);
+            parts.push((cube, 0, Some(1 + j * 10 + i)));
+        }
+    }
+    parts
+}
+
+#[test]
+fn cpu_rasteriser_occlusion_culling_is_exact() {
+    // Chunks are drawn nearest first and skipped where their screen box is already covered by
+    // nearer depths. (1) A wall 2 m ahead with a 1 m window hides most of a lattice of cubes
+    // behind it (skipped) and shows a few, whole or cut by the window's edges.
+    let mut wall = MeshBuilder::default();
+    wall.aabox(Vec3::new(-20.0, -20.0, -2.1), Vec3::new(20.0, -0.5, -2.0), 1);
+    wall.aabox(Vec3::new(-20.0, 0.5, -2.1), Vec3::new(20.0, 20.0, -2.0), 1);
+    wall.aabox(Vec3::new(-20.0, -0.5, -2.1), Vec3::new(-0.37, 0.5, -2.0), 1);
+    wall.aabox(Vec3::new(0.63, -0.5, -2.1), Vec3::new(20.0, 0.5, -2.0), 1);
+    let mut parts = vec![(wall, 0, None)];
+    parts.extend(cube_lattice(0.0));
+    let (compared, seen) = cpu_equals_reference(&scene(parts, grey(), vec![]));
+    assert!(compared > 60_000 && (2..20).contains(&seen.len()), "{compared} pixels, cubes {seen:?}");
+    // (2) A floor 1 m below, starting just ahead of the camera, is drawn first (its nearest point
+    // is 1.1 m away) and fills the lower half with depths far beyond the cubes standing on it
+    // (the lattice's bottom row): they must still be drawn over it (the test fails when the skip
+    // ignores depth).
+    let mut floor = MeshBuilder::default();
+    floor.aabox(Vec3::new(-60.0, -1.1, -60.0), Vec3::new(60.0, -1.0, -0.5), 1);
+    let mut parts = vec![(floor, 0, None)];
+    parts.extend(cube_lattice(3.8));
+    let (compared, seen) = cpu_equals_reference(&scene(parts, grey(), vec![]));
+    assert!(compared > 50_000 && seen.len() > 20, "{compared} pixels, cubes {seen:?}");
+}

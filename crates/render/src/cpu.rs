@@ -135,10 +135,12 @@ impl Target<'_> {
             hi = (hi.0.max(s.x), hi.1.max(s.y));
             zmin = zmin.min(z);
         }
-        let x0 = ceil_at_least(lo.0 - 0.5, 0);
-        let x1 = floor_at_most(hi.0 - 0.5, cam.width as i32 - 1);
-        let y0 = ceil_at_least(lo.1 - 0.5, 0);
-        let y1 = floor_at_most(hi.1 - 0.5, cam.height as i32 - 1);
+        // Grown by a hundredth of a pixel: a vertex on the box projects within rounding of it.
+        let e = 0.01;
+        let x0 = ceil_at_least(lo.0 - 0.5 - e, 0);
+        let x1 = floor_at_most(hi.0 - 0.5 + e, cam.width as i32 - 1);
+        let y0 = ceil_at_least(lo.1 - 0.5 - e, 0);
+        let y1 = floor_at_most(hi.1 - 0.5 + e, cam.height as i32 - 1);
         Some(([x0, y0, x1, y1], zmin))
     }
 

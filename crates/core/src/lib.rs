@@ -10,10 +10,12 @@
 //! * [`image`] — [`Image`] buffers: [`Rgb8`], [`DepthF32`] (metres), [`SemanticU32`].
 //! * [`error`] — [`InputError`], naming file, field and what was expected.
 //! * [`rng`] — [`Rng`], the seedable generator behind every random choice.
+//! * [`hash`] — [`fnv1a`], the stable content hash behind every cache key.
 
 pub mod camera;
 pub mod error;
 pub mod frame;
+pub mod hash;
 pub mod image;
 pub mod pose;
 pub mod rng;
@@ -22,6 +24,7 @@ pub use camera::Intrinsics;
 pub use error::{InputError, Result};
 pub use frame::{quat_from_episode, quat_from_scene_instance, quat_to_episode, quat_to_scene_instance};
 pub use glam;
+pub use hash::{fnv1a, Fnv1a};
 pub use image::{linear_to_srgb, srgb_to_linear, DepthF32, Image, Rgb8, SemanticU32};
 pub use pose::{MapPose, Pose};
 pub use rng::Rng;

@@ -8,15 +8,11 @@ use std::sync::Mutex;
 
 /// FNV-1a over the image size and pixels: the cache key.
 pub fn content_hash(img: &Rgb8) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    let mut eat = |b: u8| h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-    for b in img.width.to_le_bytes().into_iter().chain(img.height.to_le_bytes()) {
-        eat(b);
-    }
-    for p in &img.data {
-        p.iter().for_each(|b| eat(*b));
-    }
-    h
+    let mut h = modnav_core::Fnv1a::default();
+    h.write(&img.width.to_le_bytes());
+    h.write(&img.height.to_le_bytes());
+    h.write(img.data.as_flattened());
+    h.finish()
 }
 
 /// Any encoder with a cache of image embeddings keyed by image content.

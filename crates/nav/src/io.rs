@@ -17,7 +17,7 @@ const VERSION: u32 = 1;
 /// The cache key of a scene's navmesh: its navmesh triangles and the settings.
 pub fn cache_key(scene: &Scene, settings: &NavSettings) -> u64 {
     let (v, t) = crate::navmesh::scene_triangles(scene, settings.include_static_objects);
-    let mut h = crate::fnv1a(&settings.hash().to_le_bytes());
+    let mut h = modnav_core::fnv1a(&settings.hash().to_le_bytes());
     let mix = |h: u64, bytes: &[u8]| bytes.iter().fold(h, |h, b| (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3));
     for p in &v {
         h = mix(h, &p.x.to_le_bytes());

@@ -31,11 +31,6 @@ pub enum NavError {
     NoSurface(String),
 }
 
-/// FNV-1a 64-bit hash (stable across runs and platforms).
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3))
-}
-
 /// A navmesh and its corner visibility graph, ready for geodesic queries.
 #[derive(Debug, Clone)]
 pub struct Navigator {

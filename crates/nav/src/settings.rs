@@ -157,7 +157,7 @@ impl NavSettings {
     /// A stable hash of the settings (for navmesh caches).
     pub fn hash(&self) -> u64 {
         let s = serde_json::to_string(self).expect("settings serialise");
-        crate::fnv1a(s.as_bytes())
+        modnav_core::fnv1a(s.as_bytes())
     }
 }
 

@@ -8,9 +8,8 @@ struct Camera {
 };
 
 struct Material {
+    // Linear RGBA; whether a texture is sampled is the pipeline constant TEXTURED.
     base_color: vec4<f32>,
-    // x: 1 = has a base-colour texture (the pipeline constant TEXTURED decides the sample), y/z/w: unused
-    flags: vec4<f32>,
 };
 
 // 0 when the pipeline has no RGB target: texture sampling and lighting are compiled out.

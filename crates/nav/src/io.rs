@@ -17,19 +17,20 @@ const VERSION: u32 = 1;
 /// The cache key of a scene's navmesh: its navmesh triangles and the settings.
 pub fn cache_key(scene: &Scene, settings: &NavSettings) -> u64 {
     let (v, t) = crate::navmesh::scene_triangles(scene, settings.include_static_objects);
-    let mut h = modnav_core::fnv1a(&settings.hash().to_le_bytes());
-    let mix = |h: u64, bytes: &[u8]| bytes.iter().fold(h, |h, b| (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3));
+    // One FNV-1a stream over the settings' hash, the vertices and the indices.
+    let mut h = modnav_core::Fnv1a::default();
+    h.write(&settings.hash().to_le_bytes());
     for p in &v {
-        h = mix(h, &p.x.to_le_bytes());
-        h = mix(h, &p.y.to_le_bytes());
-        h = mix(h, &p.z.to_le_bytes());
+        h.write(&p.x.to_le_bytes());
+        h.write(&p.y.to_le_bytes());
+        h.write(&p.z.to_le_bytes());
     }
     for tri in &t {
         for i in tri {
-            h = mix(h, &i.to_le_bytes());
+            h.write(&i.to_le_bytes());
         }
     }
-    h
+    h.finish()
 }
 
 /// Serialises a navmesh with its cache key.

@@ -136,8 +136,8 @@ fn cylinder_hits(tm: &parry3d::shape::TriMesh, s: &NavSettings, p: Vec2, y: f32,
     let cyl = parry3d::shape::Cylinder::new(half, s.agent_radius - slack);
     let pose = parry3d::math::Pose::from_translation(glam::Vec3::new(p.x, y + s.agent_max_climb + half, p.y));
     parry3d::query::intersection_test(&parry3d::math::Pose::IDENTITY, tm, &pose, &cyl)
-        .map(|r| r.intersecting)
-        .unwrap_or(false)
+        .expect("parry3d tests a cylinder against a triangle mesh")
+        .intersecting
 }
 
 /// Does the agent's cylinder touch the scene anywhere along the polyline (sampled every 2 cm, the
@@ -177,7 +177,7 @@ fn generated_apartments_agree_with_recast() {
         assert!((oa - ra).abs() / ra < 0.05, "seed {seed}: area {oa} m² vs Recast {ra} m²");
         let mesh = polyanya::Mesh::try_from(polyanya::RecastFullMesh::new(poly, detail)).unwrap();
         let mut worst = 0f32;
-        let tm = parry3d::shape::TriMesh::new(v.clone(), t.clone()).unwrap();
+        let tm = parry3d::shape::TriMesh::new(v, t).unwrap();
         for (a, b, g, r) in geodesic_pairs(&ours, &mesh, seed, 40) {
             let err = (g - r).abs() / r;
             worst = worst.max(err);
@@ -234,7 +234,6 @@ fn scene_file_agrees_with_recast() {
     );
     // Can the agent walk Recast's path? Its cylinder, thinner by a slack (so grazing does not
     // count), is tested along the path against the scene; the floor height is the start point's.
-    let (v, t) = scene_triangles(&scene, true);
     let tm = parry3d::shape::TriMesh::new(v, t).unwrap();
     let ours_hit = pairs.iter().filter(|(a, b, ..)| path_hits(&tm, &s, &ours.find_path(*a, *b).points, 0.0)).count();
     eprintln!("modnav paths that hit geometry (full radius): {ours_hit} of {}", pairs.len());
@@ -307,7 +306,6 @@ fn disagreement_with_recast_is_checked_physically() {
     // Physical check of the disagreement: does an agent-sized cylinder standing there (lifted by
     // the max climb, so the floor and steps do not count) touch the scene geometry?
     {
-        let (v, t) = scene_triangles(&scene, true);
         let tm = parry3d::shape::TriMesh::new(v, t).unwrap();
         let (mut recast_only, mut blocked) = (0, 0);
         for z in (0..ours.nz as u32).step_by(3) {

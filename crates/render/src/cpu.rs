@@ -105,7 +105,6 @@ fn nearer(z: f32, id: u32, cur_z: f32, cur_id: u32) -> bool {
 
 /// The depth and id images one share of the triangles is drawn into.
 struct Target<'a> {
-    height: usize,
     depth: &'a mut [f32],
     ids: &'a mut [u32],
     /// Per `TILE`² tile: the farthest depth drawn so far (∞ while a pixel is empty); never below
@@ -147,26 +146,22 @@ impl Target<'_> {
     /// Whether nothing inside the rectangle can be nearer than `zmin`: every tile it touches
     /// already holds only nearer depths (with a margin for rounding in the interpolated depth).
     fn occluded(&self, cam: &Camera, r: [i32; 4], zmin: f32) -> bool {
-        if r[0] > r[2] || r[1] > r[3] {
-            return true; // covers no pixel centre
-        }
+        // A rectangle covering no pixel centre is hidden.
+        let Some((rows, cols)) = tiles_under(r) else { return true };
         let tw = cam.width.div_ceil(TILE);
         let limit = zmin * (1.0 - 1e-4);
-        (r[1] as usize / TILE..=r[3] as usize / TILE)
-            .all(|ty| (r[0] as usize / TILE..=r[2] as usize / TILE).all(|tx| self.tiles[ty * tw + tx] < limit))
+        rows.into_iter().all(|ty| cols.clone().all(|tx| self.tiles[ty * tw + tx] < limit))
     }
 
     /// Recomputes the farthest depth of the tiles the rectangle touches.
     fn update_tiles(&mut self, cam: &Camera, r: [i32; 4]) {
-        if r[0] > r[2] || r[1] > r[3] {
-            return;
-        }
+        let Some((rows, cols)) = tiles_under(r) else { return };
         let tw = cam.width.div_ceil(TILE);
-        for ty in r[1] as usize / TILE..=r[3] as usize / TILE {
-            for tx in r[0] as usize / TILE..=r[2] as usize / TILE {
+        for ty in rows {
+            for tx in cols.clone() {
                 let (x0, x1) = (tx * TILE, ((tx + 1) * TILE).min(cam.width));
                 let mut m = 0f32;
-                for y in ty * TILE..((ty + 1) * TILE).min(self.height) {
+                for y in ty * TILE..((ty + 1) * TILE).min(cam.height) {
                     m = self.depth[y * cam.width + x0..y * cam.width + x1].iter().fold(m, |a, &d| a.max(d));
                 }
                 self.tiles[ty * tw + tx] = m;
@@ -179,7 +174,7 @@ impl Target<'_> {
     /// and branching on each would stall on mispredictions.
     fn run(&mut self, cam: &Camera, sv: &[Sv], tris: &[[u32; 3]], id: u32, cull_back: bool) {
         const G: usize = 8;
-        let (bottom, right) = (self.height as i32 - 1, cam.width as i32 - 1);
+        let (bottom, right) = (cam.height as i32 - 1, cam.width as i32 - 1);
         for group in tris.chunks(G) {
             let mut v = [[Sv::default(); 3]; G];
             for (j, t) in group.iter().enumerate() {
@@ -213,7 +208,7 @@ impl Target<'_> {
     fn triangle(&mut self, cam: &Camera, a: Sv, b: Sv, c: Sv, id: u32, cull_back: bool) {
         // Rows first, then the facing, then columns.
         let y0 = ceil_at_least(a.y.min(b.y).min(c.y) - 0.5, 0);
-        let y1 = floor_at_most(a.y.max(b.y).max(c.y) - 0.5, self.height as i32 - 1);
+        let y1 = floor_at_most(a.y.max(b.y).max(c.y) - 0.5, cam.height as i32 - 1);
         if y0 > y1 {
             return;
         }
@@ -280,6 +275,15 @@ impl Target<'_> {
             self.triangle(cam, poly[0], poly[i], poly[i + 1], id, cull_back);
         }
     }
+}
+
+/// The tile rows and columns under a pixel rectangle (x0, y0, x1, y1, inclusive); `None` when it is empty.
+fn tiles_under(r: [i32; 4]) -> Option<(std::ops::RangeInclusive<usize>, std::ops::RangeInclusive<usize>)> {
+    if r[0] > r[2] || r[1] > r[3] {
+        return None;
+    }
+    let t = |v: i32| v as usize / TILE;
+    Some((t(r[1])..=t(r[3]), t(r[0])..=t(r[2])))
 }
 
 /// The edge function of `p → q`, set up from the endpoints in a canonical order so that the
@@ -374,22 +378,23 @@ impl CpuRasterizer {
         let view = pose.matrix().inverse();
         let proj = glam::camera::rh::proj::directx::perspective(k.vfov(), w as f32 / h as f32, k.near, k.far);
         let vp = proj * view;
-        // Chunks in the frustum; meshes with a visible chunk get their vertices transformed.
-        let mut mesh_on = vec![false; self.meshes.len()];
-        let visible: Vec<usize> = (0..self.chunks.len())
-            .filter(|&i| {
-                let c = &self.chunks[i];
-                let on = !outside_frustum(&vp, c.min, c.max);
-                mesh_on[c.mesh] |= on;
-                on
-            })
-            .collect();
         let mut guard = self.scratch.try_lock();
         let mut own = Scratch::default();
         let scratch: &mut Scratch = match guard.as_deref_mut() {
             Ok(v) => v,
             Err(_) => &mut own,
         };
+        // Chunks in the frustum, keyed by the squared distance of their box's nearest point; meshes
+        // with a visible chunk get their vertices transformed.
+        let eye = pose.position;
+        let mut mesh_on = vec![false; self.meshes.len()];
+        scratch.order.clear();
+        for (i, c) in self.chunks.iter().enumerate() {
+            if !outside_frustum(&vp, c.min, c.max) {
+                mesh_on[c.mesh] = true;
+                scratch.order.push(((eye.clamp(c.min, c.max) - eye).length_squared().to_bits(), i));
+            }
+        }
         scratch.sv.resize(self.positions.len(), Sv::default());
         self.transform(&view, &cam, &mesh_on, &mut scratch.sv);
         // The visible chunks nearest first (by the nearest point of their box), dealt out in turn
@@ -398,14 +403,8 @@ impl CpuRasterizer {
         // already cover with nearer depths (exact: such a chunk cannot win a pixel), and the
         // images are merged pixel by pixel: the nearest fragment wins, the smaller id on a tie, so
         // the result depends neither on the split nor on the thread count.
-        let eye = pose.position;
-        scratch.order.clear();
-        scratch.order.extend(visible.iter().map(|&i| {
-            let c = &self.chunks[i];
-            ((eye.clamp(c.min, c.max) - eye).length_squared().to_bits(), i)
-        }));
         scratch.order.sort_unstable();
-        let parts = rayon::current_num_threads().clamp(1, visible.len().max(1));
+        let parts = rayon::current_num_threads().clamp(1, scratch.order.len().max(1));
         let tiles = w.div_ceil(TILE) * h.div_ceil(TILE);
         scratch.shares.resize_with(parts, Default::default);
         for (k, (list, t)) in scratch.shares.iter_mut().enumerate() {
@@ -429,7 +428,7 @@ impl CpuRasterizer {
             targets.push((&mut d[..], &mut s[..]));
         }
         targets.into_par_iter().zip(scratch.shares.par_iter_mut()).for_each(|((d, s), (list, tiles))| {
-            let mut target = Target { height: h, depth: d, ids: s, tiles };
+            let mut target = Target { depth: d, ids: s, tiles };
             for &ci in list.iter() {
                 let c = &self.chunks[ci];
                 let fp = Target::footprint(&cam, &view, c);

@@ -118,10 +118,9 @@ pub struct GpuScene {
     indices: wgpu::Buffer,
     draws: Vec<Draw>,
     materials: Vec<wgpu::BindGroup>,
-    double_sided: Vec<bool>,
-    /// Per material: has a base-colour texture (drawn with the sampling pipeline).
-    textured: Vec<bool>,
-    /// The distinct (back-face culling, textured) pipeline variants the materials need.
+    /// Per material: its pipeline variant (culls back faces, samples a texture).
+    variant: Vec<(bool, bool)>,
+    /// The distinct variants of `variant`.
     variants: Vec<(bool, bool)>,
 }
 
@@ -326,7 +325,7 @@ impl Renderer {
             adapter: adapter_name,
             shader,
             layout,
-            pipelines: (0..32).map(|_| None).collect(),
+            pipelines: (0..=pipeline_slot(7, true, true)).map(|_| None).collect(),
             depth_format,
             camera_buf,
             camera_bg,
@@ -341,7 +340,8 @@ impl Renderer {
     }
 
     /// The pipeline drawing only the targets of `mask` (bit 0 RGB, 1 depth, 2 semantic; the others
-    /// are left unbound and their shading is compiled out), culling back faces or not.
+    /// are left unbound and their shading is compiled out), culling back faces or not, sampling the
+    /// base-colour texture or not.
     fn pipeline(&mut self, mask: usize, cull: bool, textured: bool) -> &wgpu::RenderPipeline {
         let slot = pipeline_slot(mask, cull, textured);
         if self.pipelines[slot].is_none() {
@@ -457,12 +457,9 @@ impl Renderer {
             .materials
             .iter()
             .map(|m| {
-                let textured = if m.base_color_texture.is_some() { 1.0 } else { 0.0 };
-                let uniform: [f32; 8] =
-                    [m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3], textured, 0.0, 0.0, 0.0];
                 let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("material"),
-                    contents: bytemuck::cast_slice(&uniform),
+                    contents: bytemuck::cast_slice(&m.base_color),
                     usage: wgpu::BufferUsages::UNIFORM,
                 });
                 let view = &textures[m.base_color_texture.unwrap_or(textures.len() - 1).min(textures.len() - 1)];
@@ -477,12 +474,12 @@ impl Renderer {
                 })
             })
             .collect();
-        let double_sided: Vec<bool> = scene.materials.iter().map(|m| m.double_sided).collect();
-        let textured: Vec<bool> = scene.materials.iter().map(|m| m.base_color_texture.is_some()).collect();
-        let mut variants: Vec<(bool, bool)> = double_sided.iter().zip(&textured).map(|(&d, &t)| (!d, t)).collect();
+        let variant: Vec<(bool, bool)> =
+            scene.materials.iter().map(|m| (!m.double_sided, m.base_color_texture.is_some())).collect();
+        let mut variants = variant.clone();
         variants.sort_unstable();
         variants.dedup();
-        GpuScene { vertices: vbuf, indices: ibuf, draws, materials, double_sided, textured, variants }
+        GpuScene { vertices: vbuf, indices: ibuf, draws, materials, variant, variants }
     }
 
     fn texture(&self, t: &modnav_scene::Texture) -> wgpu::TextureView {
@@ -710,8 +707,8 @@ impl Renderer {
                 for &(_, j) in order.iter() {
                     let d = &scene.draws[j as usize];
                     if let Some(bg) = scene.materials.get(d.material) {
-                        let cull = !scene.double_sided.get(d.material).copied().unwrap_or(true);
-                        let textured = scene.textured.get(d.material).copied().unwrap_or(false);
+                        // Every material has a bind group and a variant (both made in `upload`).
+                        let (cull, textured) = scene.variant[d.material];
                         if variant != Some((cull, textured)) {
                             let p = self.pipelines[pipeline_slot(mask, cull, textured)].as_ref().expect("made above");
                             pass.set_pipeline(p);

@@ -495,7 +495,8 @@ fn cpu_equals_reference(s: &Scene) -> (usize, std::collections::HashSet<u32>) {
     (compared, seen)
 }
 
-/// A 10×10 lattice of 0.6 m cubes (ids 1..=100) in the plane z = −5 m, centred at height `y`.
+/// A 10×10 lattice of 0.6 m cubes (ids 1..=100) centred at height `y`, column `i` at z = −5 − 0.7·i m
+/// (columns farther right lie deeper).
 fn cube_lattice(y: f32) -> Vec<(MeshBuilder, usize, Option<u32>)> {
     let mut parts = Vec::new();
     for j in 0..10 {

@@ -29,8 +29,7 @@ fn results(p: &Path) -> Vec<serde_json::Value> {
 
 #[test]
 fn episodes_info_matches_the_fixture() {
-    let fx = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/fixtures/habitat-challenge/objectnav_hm3d_v2_val_mini/val_mini.json.gz");
+    let fx = modnav_testkit::fixture("habitat-challenge/objectnav_hm3d_v2_val_mini/val_mini.json.gz");
     let out = ok(modnav().args(["episodes", "info", "--json"]).arg(&fx));
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["episodes"], 15);

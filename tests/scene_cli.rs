@@ -38,8 +38,7 @@ fn scene_gen_then_info_json() {
 
 #[test]
 fn scene_info_on_a_plain_glb_and_a_bad_file() {
-    let glb =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/fixtures/habitat-sim/objects/chair.glb");
+    let glb = modnav_testkit::fixture("habitat-sim/objects/chair.glb");
     let out = modnav().args(["scene", "info", "--json"]).arg(&glb).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -56,10 +55,7 @@ fn scene_info_on_a_plain_glb_and_a_bad_file() {
 
 #[test]
 fn render_writes_images_and_numpy_arrays() {
-    if std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1")
-        && modnav_render::Renderer::new(modnav_render::Backend::from_env()).is_err()
-    {
-        eprintln!("skipping: no graphics adapter");
+    if modnav_testkit::available("a wgpu adapter", modnav_render::Renderer::from_env()).is_none() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -102,4 +98,89 @@ fn render_writes_images_and_numpy_arrays() {
     assert!(d.iter().all(|v| v.is_finite() && *v >= 0.0 && *v < 30.0) && d.iter().any(|v| *v > 0.5));
     let sem = std::fs::read(out.join("semantic.npy")).unwrap();
     assert!(std::str::from_utf8(&sem[10..10 + hl]).unwrap().contains("'<u4'"));
+}
+
+/// A 20 m × 20 m floor slab (top at y = 0) as OBJ, faces counter-clockwise seen from outside.
+fn floor_obj(dir: &std::path::Path) -> std::path::PathBuf {
+    let (a, b, y0, y1) = (-10.0, 10.0, -0.1, 0.0);
+    let v = [[a, y0, a], [b, y0, a], [b, y0, b], [a, y0, b], [a, y1, a], [b, y1, a], [b, y1, b], [a, y1, b]];
+    let mut s = String::new();
+    for p in v {
+        s += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+    }
+    // top (+y), bottom, four sides; 1-based.
+    for f in [[5, 8, 7, 6], [1, 2, 3, 4], [1, 5, 6, 2], [2, 6, 7, 3], [3, 7, 8, 4], [4, 8, 5, 1]] {
+        s += &format!("f {} {} {}\nf {} {} {}\n", f[0], f[1], f[2], f[0], f[2], f[3]);
+    }
+    let p = dir.join("floor.obj");
+    std::fs::write(&p, s).unwrap();
+    p
+}
+
+#[test]
+fn nav_query_takes_negative_coordinates_as_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = floor_obj(dir.path());
+    let cache = dir.path().join("cache");
+    for from in [vec!["--from", "-8,0,-8"], vec!["--from=-8,0,-8"]] {
+        let out = modnav()
+            .args(["nav", "query"])
+            .arg(&obj)
+            .args(&from)
+            .args(["--to", "8,0,8", "--json", "--cache"])
+            .arg(&cache)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{from:?}: {}", String::from_utf8_lossy(&out.stderr));
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        // Open floor: the geodesic is the straight line, 16·√2 m.
+        let want = 16.0 * std::f64::consts::SQRT_2;
+        let got = v["geodesic_distance"].as_f64().unwrap();
+        assert!((got - want).abs() < 0.01 * want, "{got} vs {want}");
+        assert!((v["snapped_from"][0].as_f64().unwrap() + 8.0).abs() < 0.05, "{v}");
+    }
+}
+
+#[test]
+fn an_invalid_backend_is_an_error_naming_the_accepted_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = floor_obj(dir.path());
+    let out = modnav()
+        .env("MODNAV_BACKEND", "metal")
+        .args(["render"])
+        .arg(&obj)
+        .args(["--position", "0,1,0", "--rotation", "0,0,0,1", "--out"])
+        .arg(dir.path().join("frame"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("MODNAV_BACKEND") && err.contains("metal") && err.contains("vulkan") && err.contains("gl"),
+        "{err}"
+    );
+    assert!(!dir.path().join("frame").exists(), "nothing written on error");
+}
+
+#[test]
+fn the_binary_needs_no_environment_script_for_mesa() {
+    if modnav_testkit::available("a wgpu adapter", modnav_render::Renderer::from_env()).is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let obj = floor_obj(dir.path());
+    for backend in ["gl", "vulkan", "auto"] {
+        let out = modnav()
+            .env_remove("XDG_RUNTIME_DIR")
+            .env("MODNAV_BACKEND", backend)
+            .args(["render"])
+            .arg(&obj)
+            .args(["--position", "0,1,0", "--rotation", "0,0,0,1", "--width", "32", "--height", "24", "--out"])
+            .arg(dir.path().join(backend))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{backend}: {err}");
+        assert!(!err.contains("XDG_RUNTIME_DIR"), "{backend}: Mesa complained: {err}");
+    }
 }

@@ -244,7 +244,9 @@ fn viewpoints(
     let Some(o) = s.objects.iter().find(|o| o.id == object) else {
         bail!("{}: no object with instance id {object} (ids are 1..={})", scene.display(), s.objects.len());
     };
-    let (nm, _) = modnav_nav::io::load_or_build(&s, &NavSettings::objectnav(), cache)?;
+    let settings = NavSettings::objectnav();
+    let soup = s.collision_triangles(settings.include_static_objects);
+    let (nm, _) = modnav_nav::io::load_or_build(&soup, &settings, cache)?;
     let cfg = ViewPointConfig::default();
     let mut renderer = None;
     let cands = match los {
@@ -253,7 +255,7 @@ fn viewpoints(
             view_points(&nm, o, &mut DepthProbe::Raycast(&rc), &cfg)
         }
         Los::Gpu => {
-            let mut r = modnav_render::Renderer::new(modnav_render::Backend::from_env())?;
+            let mut r = modnav_render::Renderer::from_env()?;
             let g = r.upload(&s);
             let c = view_points(&nm, o, &mut DepthProbe::Gpu(&mut r, &g), &cfg);
             renderer = Some((r, g));
@@ -271,73 +273,22 @@ fn viewpoints(
         })
     );
     if let Some(path) = png {
-        let ppm = 60.0;
-        let mut img = modnav_nav::io::top_down(&nm, Some(&s), ppm);
-        let to_px = |x: f32, z: f32| (((x - nm.origin.0) * ppm) as i64, ((z - nm.origin.1) * ppm) as i64);
-        let mut dot = |x: f32, z: f32, col: [u8; 3], r: i64| {
-            let (px, pz) = to_px(x, z);
-            for dz in -r..=r {
-                for dx in -r..=r {
-                    let (u, v) = (px + dx, pz + dz);
-                    if dx * dx + dz * dz <= r * r
-                        && u >= 0
-                        && v >= 0
-                        && (u as u32) < img.width()
-                        && (v as u32) < img.height()
-                    {
-                        img.put_pixel(u as u32, v as u32, image::Rgb(col));
-                    }
-                }
-            }
-        };
-        // The object's footprint in black, then candidates.
-        let (lo, hi) = (o.aabb.min, o.aabb.max);
-        let mut x = lo.x;
-        while x <= hi.x {
-            dot(x, lo.z, [0, 0, 0], 1);
-            dot(x, hi.z, [0, 0, 0], 1);
-            x += 0.02;
-        }
-        let mut z = lo.z;
-        while z <= hi.z {
-            dot(lo.x, z, [0, 0, 0], 1);
-            dot(hi.x, z, [0, 0, 0], 1);
-            z += 0.02;
-        }
-        for c in &cands {
-            dot(c.position.x, c.position.z, if c.accepted { [20, 170, 40] } else { [220, 30, 30] }, 3);
-        }
-        img.save(path).with_context(|| format!("writing {}", path.display()))?;
+        let img = modnav_dataset::pictures::candidates_picture(&nm, &s, o, &cands);
+        modnav_core::write_atomic(path, &modnav_core::encode_png(&img))?;
     }
     if let Some(path) = sheet {
         let (mut r, g) = match renderer {
             Some(x) => x,
             None => {
-                let r = modnav_render::Renderer::new(modnav_render::Backend::from_env())?;
+                let r = modnav_render::Renderer::from_env()?;
                 let g = r.upload(&s);
                 (r, g)
             }
         };
-        let k = modnav_core::Intrinsics::from_hfov_deg(320, 240, cfg.hfov_deg)?;
-        let n = accepted.len().min(12);
-        if n == 0 {
+        let Some(img) = modnav_dataset::pictures::contact_sheet(&mut r, &g, &accepted, &cfg)? else {
             bail!("no accepted view point to show in a contact sheet");
-        }
-        let cols = n.min(4) as u32;
-        let rows = (n as u32).div_ceil(cols);
-        let mut img = image::RgbImage::new(cols * k.width, rows * k.height);
-        for (i, c) in accepted.iter().step_by((accepted.len() / n).max(1)).take(n).enumerate() {
-            let cam = modnav_core::Pose::new(c.position + glam::Vec3::Y * cfg.sensor_height, c.rotation);
-            let f = r.render(&g, &cam, &k)?;
-            let (ox, oy) = ((i as u32 % cols) * k.width, (i as u32 / cols) * k.height);
-            for y in 0..k.height {
-                for x in 0..k.width {
-                    let p = f.rgb.get(x, y).copied().unwrap_or([0, 0, 0]);
-                    img.put_pixel(ox + x, oy + y, image::Rgb(p));
-                }
-            }
-        }
-        img.save(path).with_context(|| format!("writing {}", path.display()))?;
+        };
+        modnav_core::write_atomic(path, &modnav_core::encode_png(&img))?;
     }
     Ok(())
 }

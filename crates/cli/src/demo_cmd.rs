@@ -1,10 +1,10 @@
 //! `modnav demo`: the end-to-end demo (library code in `modnav_eval::demo`).
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use modnav_eval::demo::{run_demo, DemoOptions};
-use modnav_eval::runner::EncoderChoice;
+use modnav_eval::options::{parse_resolution, EncoderChoice};
 use std::path::PathBuf;
 
 /// `modnav demo` arguments.
@@ -36,26 +36,8 @@ pub fn run(a: DemoArgs) -> Result<()> {
     o.workers = a.workers;
     o.episodes = a.episodes;
     o.max_steps = a.max_steps;
-    (o.width, o.height) = a
-        .resolution
-        .split_once('x')
-        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)))
-        .ok_or_else(|| anyhow::anyhow!("--resolution expects WxH, e.g. 160x120, got {}", a.resolution))?;
-    o.encoder = match a.encoder.as_str() {
-        "appearance" => EncoderChoice::Appearance,
-        "efficientnet" => {
-            let tools = std::env::var_os("MODNAV_TOOLS").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(".tools"));
-            let m = tools.join("models/efficientnet-lite0/model.toml");
-            if !m.is_file() {
-                bail!(
-                    "{} not found: run the README's set-up command (scripts/setup-deps.sh installs EfficientNet-Lite0) or set MODNAV_TOOLS",
-                    m.display()
-                );
-            }
-            EncoderChoice::Onnx(m)
-        }
-        p => EncoderChoice::Onnx(PathBuf::from(p)),
-    };
+    (o.width, o.height) = parse_resolution(&a.resolution)?;
+    o.encoder = EncoderChoice::from_name(&a.encoder)?;
     let pb = ProgressBar::new(0);
     pb.set_style(
         ProgressStyle::with_template("{prefix:>22} [{bar:30}] {pos}/{len} episodes {msg} [{elapsed}]")

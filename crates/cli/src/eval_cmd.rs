@@ -3,8 +3,8 @@
 use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use modnav_eval::runner::{run, RunOptions, SensorChoice};
-use modnav_eval::PolicyKind;
+use modnav_eval::options::{parse_resolution, parse_shard, EncoderChoice, RetrievalChoice};
+use modnav_eval::{run, PolicyKind, RunOptions, SensorChoice};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -83,7 +83,7 @@ struct RunArgs {
     /// Navmesh cache folder.
     #[arg(long)]
     cache: Option<PathBuf>,
-    /// Encoder of the exploration policies: `appearance` or a model.toml.
+    /// Encoder of the exploration policies: `appearance`, `efficientnet` (installed by the set-up step) or a model.toml.
     #[arg(long, default_value = "appearance")]
     encoder: String,
     /// Query images: `catalog` (renders of the object) or a folder DIR/<category>/*.jpg|png.
@@ -139,14 +139,8 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
     opts.metrics.success_distance = a.success_distance;
     opts.sensors = a.sensors;
     opts.limit = a.limit;
-    opts.encoder = match a.encoder.as_str() {
-        "appearance" => modnav_eval::runner::EncoderChoice::Appearance,
-        p => modnav_eval::runner::EncoderChoice::Onnx(PathBuf::from(p)),
-    };
-    opts.retrieval = match a.retrieval.as_str() {
-        "catalog" => modnav_eval::runner::RetrievalChoice::Catalog,
-        d => modnav_eval::runner::RetrievalChoice::Dir(PathBuf::from(d)),
-    };
+    opts.encoder = EncoderChoice::from_name(&a.encoder)?;
+    opts.retrieval = RetrievalChoice::from_name(&a.retrieval);
     if let Some(t) = a.threshold {
         opts.explore.threshold = Some(t);
     }
@@ -156,19 +150,8 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
     if let Some(c) = a.cache {
         opts.cache = c;
     }
-    let (si, sn) = a
-        .shard
-        .split_once('/')
-        .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)))
-        .ok_or_else(|| anyhow::anyhow!("--shard expects i/n, e.g. 0/4, got {}", a.shard))?;
-    opts.shard = (si, sn);
-    let (w, h) = a
-        .resolution
-        .split_once('x')
-        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)))
-        .ok_or_else(|| anyhow::anyhow!("--resolution expects WxH, e.g. 256x256, got {}", a.resolution))?;
-    opts.agent.width = w;
-    opts.agent.image_height = h;
+    opts.shard = parse_shard(&a.shard)?;
+    (opts.agent.width, opts.agent.image_height) = parse_resolution(&a.resolution)?;
     run_one(&opts)
 }
 

@@ -4,6 +4,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
+mod args;
 mod bench;
 mod dataset_cmd;
 mod demo_cmd;
@@ -44,10 +45,10 @@ enum Command {
         /// Scene.
         scene: PathBuf,
         /// Camera position x,y,z (world, metres).
-        #[arg(long, value_parser = parse3)]
+        #[arg(long, value_parser = args::floats::<3>, allow_hyphen_values = true)]
         position: [f32; 3],
         /// Camera rotation x,y,z,w (episode order).
-        #[arg(long, value_parser = parse4)]
+        #[arg(long, value_parser = args::floats::<4>, allow_hyphen_values = true)]
         rotation: [f32; 4],
         /// Width.
         #[arg(long, default_value_t = 640)]
@@ -101,21 +102,29 @@ enum AssetsCommand {
     },
 }
 
-fn parse_n<const N: usize>(s: &str) -> Result<[f32; N], String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f32>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("expected {N} comma-separated numbers: {e}"))?;
-    v.try_into().map_err(|_| format!("expected {N} comma-separated numbers, got {s:?}"))
-}
-
-fn parse3(s: &str) -> Result<[f32; 3], String> {
-    parse_n::<3>(s)
-}
-
-fn parse4(s: &str) -> Result<[f32; 4], String> {
-    parse_n::<4>(s)
+/// Mesa's EGL/Wayland probing (wgpu's GL backend) prints "XDG_RUNTIME_DIR is invalid or not set"
+/// when that variable does not name a private folder. Point it at one (created 0700 under the
+/// temporary directory) when it does not, before any thread or adapter exists.
+fn private_runtime_dir() {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::{MetadataExt, PermissionsExt};
+        // SAFETY: getuid has no preconditions.
+        let uid = unsafe { libc::getuid() };
+        let ok = |p: &std::path::Path| {
+            std::fs::metadata(p).is_ok_and(|m| m.is_dir() && m.uid() == uid && m.permissions().mode() & 0o077 == 0)
+        };
+        if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| ok(std::path::Path::new(&d))) {
+            return;
+        }
+        let dir = std::env::temp_dir().join(format!("modnav-runtime-{uid}"));
+        let _ = std::fs::create_dir_all(&dir);
+        let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+        if ok(&dir) {
+            // Called first in `main`, before any other thread exists.
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    }
 }
 
 /// Restores the default SIGPIPE action, so `modnav … | head` ends quietly as other Unix tools do
@@ -130,6 +139,7 @@ fn default_sigpipe() {
 
 fn main() {
     default_sigpipe();
+    private_runtime_dir();
     let cli = Cli::parse();
     if let Some(b) = &cli.backend {
         match modnav_render::Backend::parse(b) {

@@ -73,11 +73,16 @@ impl SettingsArgs {
     fn load(&self, scene: &std::path::Path) -> Result<(modnav_scene::Scene, NavMesh, bool)> {
         let s = modnav_scene::load_scene(scene, self.dataset.as_deref())?;
         let settings = self.settings()?;
+        let soup = s.collision_triangles(settings.include_static_objects);
         let (nm, cached) = if self.no_cache {
-            (NavMesh::build(&s, &settings)?, false)
+            (NavMesh::build(&soup, &settings), false)
         } else {
-            io::load_or_build(&s, &settings, &self.cache.clone().unwrap_or_else(io::default_cache_dir))?
+            match io::load_or_build(&soup, &settings, &self.cache.clone().unwrap_or_else(io::default_cache_dir)) {
+                Ok((nm, cached)) => (Ok(nm), cached),
+                Err(e) => (Err(e), false),
+            }
         };
+        let nm = nm.with_context(|| scene.display().to_string())?;
         Ok((s, nm, cached))
     }
 }
@@ -99,16 +104,16 @@ pub enum NavCommand {
         /// Scene.
         scene: PathBuf,
         /// Start x,y,z.
-        #[arg(long, value_parser = parse_point)]
+        #[arg(long, value_parser = crate::args::floats::<3>, allow_hyphen_values = true)]
         from: Option<[f32; 3]>,
         /// End x,y,z.
-        #[arg(long, value_parser = parse_point)]
+        #[arg(long, value_parser = crate::args::floats::<3>, allow_hyphen_values = true)]
         to: Option<[f32; 3]>,
         /// Is this point navigable?
-        #[arg(long, value_parser = parse_point)]
+        #[arg(long, value_parser = crate::args::floats::<3>, allow_hyphen_values = true)]
         is_navigable: Option<[f32; 3]>,
         /// Snap this point to the navmesh.
-        #[arg(long, value_parser = parse_point)]
+        #[arg(long, value_parser = crate::args::floats::<3>, allow_hyphen_values = true)]
         snap: Option<[f32; 3]>,
         /// Print JSON.
         #[arg(long)]
@@ -141,18 +146,6 @@ pub enum NavCommand {
     },
 }
 
-fn parse_point(s: &str) -> Result<[f32; 3], String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f32>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("expected x,y,z: {e}"))?;
-    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
-        return Err(format!("expected three finite numbers x,y,z, got {s:?}"));
-    }
-    Ok([v[0], v[1], v[2]])
-}
-
 fn arr(v: glam::Vec3) -> [f32; 3] {
     v.to_array()
 }
@@ -164,7 +157,8 @@ pub fn run(cmd: NavCommand) -> Result<()> {
             let (sc, nm, cached) = s.load(&scene)?;
             let secs = t.elapsed().as_secs_f64();
             if let Some(out) = out {
-                modnav_scene::error::write_atomic(&out, &io::to_bytes(&nm, io::cache_key(&sc, &nm.settings)))?;
+                let soup = sc.collision_triangles(nm.settings.include_static_objects);
+                modnav_core::write_atomic(&out, &io::to_bytes(&nm, io::cache_key(&soup, &nm.settings)))?;
             }
             println!(
                 "navmesh of {}: {} cells, {:.2} m², {} islands ({:.2} s{})",
@@ -223,21 +217,20 @@ pub fn run(cmd: NavCommand) -> Result<()> {
         }
         NavCommand::Show { scene, png, px_per_m, s } => {
             let (sc, nm, _) = s.load(&scene)?;
-            let img = io::top_down(&nm, Some(&sc), px_per_m);
-            let mut bytes = Vec::new();
-            img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)?;
-            modnav_scene::error::write_atomic(&png, &bytes)?;
-            println!("wrote {} ({}x{}, {} islands)", png.display(), img.width(), img.height(), nm.num_islands());
+            let img = modnav_nav::picture::top_down(&nm, Some(&sc.triangles()), px_per_m);
+            modnav_core::write_atomic(&png, &modnav_core::encode_png(&img))?;
+            println!("wrote {} ({}x{}, {} islands)", png.display(), img.width, img.height, nm.num_islands());
             Ok(())
         }
         NavCommand::Export { scene, out, s } => {
             let (_, nm, _) = s.load(&scene)?;
+            let surface = io::surface(&nm);
             let bytes = match out.extension().and_then(|e| e.to_str()) {
-                Some("obj") => io::surface_obj(&nm).into_bytes(),
-                Some("glb") => io::surface_glb(&nm),
+                Some("obj") => surface.to_obj("navmesh").into_bytes(),
+                Some("glb") => modnav_scene::export::soup_glb("navmesh", &surface, [0.2, 0.6, 0.9, 1.0]),
                 _ => bail!("{}: expected a .obj or .glb output", out.display()),
             };
-            modnav_scene::error::write_atomic(&out, &bytes)?;
+            modnav_core::write_atomic(&out, &bytes)?;
             println!("wrote {} ({} cells)", out.display(), nm.nodes.len());
             Ok(())
         }

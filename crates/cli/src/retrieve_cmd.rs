@@ -94,10 +94,7 @@ pub fn run(a: RetrieveArgs) -> Result<()> {
             if let Some(dir) = &a.out {
                 std::fs::create_dir_all(dir)?;
                 let slug: String = q.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
-                let im = image::RgbImage::from_fn(r.image.width, r.image.height, |x, y| {
-                    image::Rgb(r.image.data[(y * r.image.width + x) as usize])
-                });
-                im.save(dir.join(format!("{slug}_{i:02}.png")))?;
+                modnav_core::write_atomic(&dir.join(format!("{slug}_{i:02}.png")), &modnav_core::encode_png(&r.image))?;
             }
         }
         for e in &got.errors {

@@ -50,6 +50,31 @@ impl<T> Image<T> {
     }
 }
 
+/// PNG bytes of an sRGB image: the one PNG writer (fixed settings, so the same pixels always give
+/// the same bytes).
+pub fn encode_png(img: &Rgb8) -> Vec<u8> {
+    encode_png_rgb(rgb_bytes(&img.data), img.width, img.height)
+}
+
+/// PNG bytes of packed RGB8 pixels `w × h` (row-major, top-left first).
+pub fn encode_png_rgb(rgb: &[u8], w: u32, h: u32) -> Vec<u8> {
+    assert_eq!(rgb.len(), w as usize * h as usize * 3, "{w}×{h} RGB needs {} bytes", w as usize * h as usize * 3);
+    let mut out = Vec::new();
+    let enc = ::image::codecs::png::PngEncoder::new_with_quality(
+        &mut out,
+        ::image::codecs::png::CompressionType::Default,
+        ::image::codecs::png::FilterType::Adaptive,
+    );
+    ::image::ImageEncoder::write_image(enc, rgb, w, h, ::image::ExtendedColorType::Rgb8)
+        .expect("PNG encoding of an in-memory buffer");
+    out
+}
+
+/// The pixels of an RGB image as one byte slice.
+pub fn rgb_bytes(px: &[[u8; 3]]) -> &[u8] {
+    px.as_flattened()
+}
+
 /// The sRGB transfer function's inverse: an encoded value in [0, 1] to linear light.
 pub fn srgb_to_linear(v: f32) -> f32 {
     if v <= 0.04045 {
@@ -79,6 +104,15 @@ mod tests {
         for v in [0.0, 0.002, 0.2, 0.5, 1.0] {
             assert!((linear_to_srgb(srgb_to_linear(v)) - v).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn png_round_trips() {
+        let img = Image::from_vec(2, 1, vec![[255u8, 0, 0], [0, 10, 200]]).unwrap();
+        let png = encode_png(&img);
+        assert_eq!(&png[1..4], b"PNG");
+        let back = ::image::load_from_memory(&png).unwrap().to_rgb8();
+        assert_eq!(back.into_raw(), vec![255, 0, 0, 0, 10, 200]);
     }
 
     #[test]

@@ -15,11 +15,7 @@ impl Rng {
 
     /// A generator for a named sub-stream of `seed`, independent of how many numbers other streams drew.
     pub fn stream(seed: u64, name: &str) -> Self {
-        let mut h = 0xcbf2_9ce4_8422_2325u64;
-        for b in name.bytes() {
-            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-        }
-        Self::new(seed.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ h)
+        Self::new(seed.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ crate::hash::fnv1a(name.as_bytes()))
     }
 
     /// The next 64 random bits.

@@ -231,12 +231,10 @@ fn scene_view_points(
                         None => {
                             let r = match pool.free.lock().unwrap_or_else(|p| p.into_inner()).pop() {
                                 Some(r) => r,
-                                None => {
-                                    Renderer::new(modnav_render::Backend::from_env()).map_err(|e| DatasetError::Io {
-                                        path: opts.scenes.clone(),
-                                        source: std::io::Error::other(e.to_string()),
-                                    })?
-                                }
+                                None => Renderer::from_env().map_err(|e| DatasetError::Io {
+                                    path: opts.scenes.clone(),
+                                    source: std::io::Error::other(e.to_string()),
+                                })?,
                             };
                             let g = r.upload(scene);
                             (r, g)
@@ -247,7 +245,7 @@ fn scene_view_points(
                     c
                 }
             };
-            crate::objectnav::write_atomic(&file, &serde_json::to_vec(&cands).expect("candidates serialise"))?;
+            modnav_core::write_atomic(&file, &serde_json::to_vec(&cands).expect("candidates serialise"))?;
             progress(done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1);
             Ok((o.id, cands))
         })
@@ -403,8 +401,12 @@ pub fn build(opts: &BuildOptions, progress: &(dyn Fn(&BuildProgress) + Sync)) ->
         let scene_id = file.strip_prefix(&opts.scenes).unwrap_or(file).to_string_lossy().replace('\\', "/");
         let scene = modnav_scene::load_scene(file, None)
             .map_err(|e| DatasetError::Input(InputError::new(file, "", "a loadable scene").found(e)))?;
-        let (nm, _) = modnav_nav::io::load_or_build(&scene, &opts.nav, &opts.cache)
-            .map_err(|e| DatasetError::Input(InputError::new(file, "navmesh", "a navigable surface").found(e)))?;
+        let (nm, _) = modnav_nav::io::load_or_build(
+            &scene.collision_triangles(opts.nav.include_static_objects),
+            &opts.nav,
+            &opts.cache,
+        )
+        .map_err(|e| DatasetError::Input(InputError::new(file, "navmesh", "a navigable surface").found(e)))?;
         let nav = Navigator::new(nm);
         let targets: Vec<usize> =
             (0..scene.objects.len()).filter(|&i| !opts.rare || is_long_tail(&scene.objects[i])).collect();

@@ -183,9 +183,10 @@ pub fn validate(
     let all = dataset.episodes();
     for (scene_id, eps) in by_scene {
         let path = resolve_scene_path(scenes_dir, &scene_id);
-        let loaded = modnav_scene::load_scene(&path, None)
-            .map_err(|e| e.to_string())
-            .and_then(|scene| modnav_nav::io::load_or_build(&scene, settings, cache).map_err(|e| e.to_string()));
+        let loaded = modnav_scene::load_scene(&path, None).map_err(|e| e.to_string()).and_then(|scene| {
+            let soup = scene.collision_triangles(settings.include_static_objects);
+            modnav_nav::io::load_or_build(&soup, settings, cache).map_err(|e| e.to_string())
+        });
         match loaded {
             Ok((nav, _)) => validate_scene(dataset, &eps, &nav, &mut report),
             Err(why) => {

@@ -5,10 +5,14 @@
 //!   [`ObjectGoal`], [`ViewPoint`]; goals resolved by `basename(scene_id) + "_" + category`.
 //! * [`check`] — structural problems ([`ObjectNavDataset::problems`]) and navmesh validation
 //!   ([`check::validate_scene`]: starts and view points navigable, every goal with view points).
+//! * [`viewpoints`] — view points by rendered-depth line of sight ([`viewpoints::view_points`]);
+//!   [`pictures`] — their top-down picture and contact sheet.
+//! * [`builder`] — HSSD-rare-style long-tail datasets from a scene folder ([`builder::build`]).
 
 pub mod builder;
 pub mod check;
 pub mod objectnav;
+pub mod pictures;
 pub mod viewpoints;
 
 pub use check::{Problem, ValidationReport};
@@ -31,6 +35,12 @@ pub enum DatasetError {
         /// The cause.
         source: std::io::Error,
     },
+}
+
+impl From<modnav_core::FileError> for DatasetError {
+    fn from(e: modnav_core::FileError) -> Self {
+        DatasetError::Io { path: e.path, source: e.source }
+    }
 }
 
 /// Result alias for the dataset crate.

@@ -372,9 +372,9 @@ impl ObjectNavDataset {
     pub fn save(&self, split_path: &Path) -> Result<()> {
         let dir = split_path.parent().unwrap_or(Path::new("."));
         for (name, file) in &self.contents {
-            write_atomic(&dir.join("content").join(name), &file.to_gz())?;
+            modnav_core::write_atomic(&dir.join("content").join(name), &file.to_gz())?;
         }
-        write_atomic(split_path, &self.split.to_gz())
+        Ok(modnav_core::write_atomic(split_path, &self.split.to_gz())?)
     }
 
     /// The file at index `file` (0 = split, `i + 1` = `contents[i]`).
@@ -446,14 +446,6 @@ fn read_dir_sorted(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut out: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
     out.sort();
     Ok(out)
-}
-
-/// Writes `bytes` to `path` through a temporary sibling and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    modnav_scene::error::write_atomic(path, bytes).map_err(|e| match e {
-        modnav_scene::SceneError::Io { path, source } => DatasetError::Io { path, source },
-        other => DatasetError::Io { path: path.into(), source: std::io::Error::other(other.to_string()) },
-    })
 }
 
 #[cfg(test)]

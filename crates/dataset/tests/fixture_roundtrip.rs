@@ -8,7 +8,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 fn fixture() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/fixtures/habitat-challenge/objectnav_hm3d_v2_val_mini")
+    modnav_testkit::fixture("habitat-challenge/objectnav_hm3d_v2_val_mini")
 }
 
 fn raw(path: &Path) -> Value {

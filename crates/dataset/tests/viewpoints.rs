@@ -47,7 +47,7 @@ fn scene(objects: &[(Vec3, Vec3)]) -> Scene {
 }
 
 fn nav(s: &Scene) -> Navigator {
-    Navigator::new(NavMesh::build(s, &NavSettings::objectnav()).unwrap())
+    Navigator::new(NavMesh::build(&s.collision_triangles(true), &NavSettings::objectnav()).unwrap())
 }
 
 fn cfg() -> ViewPointConfig {
@@ -115,7 +115,7 @@ fn accepted_view_points_show_the_object_to_the_semantic_sensor() {
     .unwrap();
     let s = modnav_scene::load_scene(&r.scene_instance, None).unwrap();
     let n = nav(&s);
-    let mut renderer = Renderer::new(modnav_render::Backend::from_env()).unwrap();
+    let mut renderer = Renderer::from_env().unwrap();
     let g = renderer.upload(&s);
     let c = cfg();
     // The check renders at the ObjectNav sensor's full resolution (640×480, 79°).

@@ -4,7 +4,8 @@
 //! histogram (8 unsigned orientations weighted by magnitude); histograms are normalised per cell,
 //! square-rooted (Hellinger) and the 400-d concatenation is L2-normalised. It has no text tower.
 
-use crate::{l2_normalize, EmbedError, Embedding, Encoder, Result};
+use crate::{EmbedError, Embedding, Encoder, Result};
+use modnav_core::vector::normalize as l2_normalize;
 use modnav_core::Rgb8;
 
 const SIDE: u32 = 64;
@@ -110,7 +111,7 @@ impl Encoder for AppearanceEncoder {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cosine;
+    use modnav_core::cosine;
 
     fn solid(w: u32, h: u32, c: [u8; 3]) -> Rgb8 {
         Rgb8 { width: w, height: h, data: vec![c; (w * h) as usize] }

@@ -4,13 +4,16 @@
 //!   L2-normalised unless the model's manifest says otherwise.
 //! * [`appearance::AppearanceEncoder`] — built in, needs no files: colour and gradient histograms
 //!   over a spatial pyramid. No text tower.
-//! * [`onnx::OnnxEncoder`] — ONNX Runtime (`ort`, loaded from `ORT_DYLIB_PATH`) running CLIP-style
+//! * [`onnx::OnnxEncoder`] — ONNX Runtime (`ort`, loaded from `ORT_DYLIB_PATH` or the set-up
+//!   step's `.tools/onnxruntime/`, see [`onnx::runtime_library`]) running CLIP-style
 //!   exports described by a [`manifest::Manifest`] (`model.toml`).
 //! * [`cache::CachedEncoder`] — a content-hash cache of image embeddings in front of any encoder.
+//! * [`bench`] — embeddings per second (`modnav bench embed`).
 //! * [`tiny`] — tiny ONNX models written byte by byte (no protobuf library), with the same
 //!   input/output contract as CLIP exports, for tests.
 
 pub mod appearance;
+pub mod bench;
 pub mod cache;
 pub mod manifest;
 pub mod onnx;
@@ -71,28 +74,5 @@ pub trait Encoder: Send + Sync {
     /// encoder's embedding space (IMPRINT's 0.40 is for BLIP-2's); `None` when not calibrated.
     fn navigate_threshold(&self) -> Option<f32> {
         None
-    }
-}
-
-/// Scales `v` to unit length (left as is when it is all zeros).
-pub fn l2_normalize(v: &mut [f32]) {
-    let n = v.iter().map(|x| x * x).sum::<f32>().sqrt();
-    if n > 0.0 {
-        v.iter_mut().for_each(|x| *x /= n);
-    }
-}
-
-/// Cosine similarity (dot product of unit vectors; normalises defensively).
-pub fn cosine(a: &[f32], b: &[f32]) -> f32 {
-    let (mut d, mut na, mut nb) = (0.0f32, 0.0f32, 0.0f32);
-    for (x, y) in a.iter().zip(b) {
-        d += x * y;
-        na += x * x;
-        nb += y * y;
-    }
-    if na == 0.0 || nb == 0.0 {
-        0.0
-    } else {
-        d / (na.sqrt() * nb.sqrt())
     }
 }

@@ -1,9 +1,11 @@
 //! The ONNX Runtime backend (`ort` with `load-dynamic`): the runtime library comes from
-//! `ORT_DYLIB_PATH` (the set-up command installs it from the PyPI `onnxruntime` wheel).
+//! `ORT_DYLIB_PATH`, else from the set-up step's `.tools/onnxruntime/` ([`runtime_library`]; the
+//! set-up command installs it from the PyPI `onnxruntime` wheel).
 
 use crate::manifest::Manifest;
 use crate::preprocess::Preprocess;
-use crate::{l2_normalize, EmbedError, Embedding, Encoder, Result};
+use crate::{EmbedError, Embedding, Encoder, Result};
+use modnav_core::vector::normalize as l2_normalize;
 use modnav_core::Rgb8;
 use ort::session::Session;
 use ort::value::Tensor;
@@ -12,15 +14,29 @@ use std::sync::{Mutex, OnceLock};
 
 static ENV: OnceLock<std::result::Result<ort::environment::Environment, String>> = OnceLock::new();
 
-/// The process-wide ONNX Runtime environment, loading the library named by `ORT_DYLIB_PATH`.
+/// ONNX Runtime's shared library: `$ORT_DYLIB_PATH` when set (it must exist), else
+/// `onnxruntime/libonnxruntime.so` in [`modnav_core::fs::tools_dir`].
+pub fn runtime_library() -> std::result::Result<std::path::PathBuf, String> {
+    if let Some(p) = std::env::var_os("ORT_DYLIB_PATH").filter(|v| !v.is_empty()) {
+        let p = std::path::PathBuf::from(p);
+        return if p.exists() {
+            Ok(p)
+        } else {
+            Err(format!("ORT_DYLIB_PATH={} does not exist: run scripts/setup-deps.sh", p.display()))
+        };
+    }
+    let installed = modnav_core::fs::tools_dir().map(|t| t.join("onnxruntime/libonnxruntime.so"));
+    match installed {
+        Some(p) if p.exists() => Ok(p),
+        _ => Err("libonnxruntime.so not found: ORT_DYLIB_PATH is not set and no .tools/onnxruntime/ was found (run the README's set-up command: it installs libonnxruntime.so from the PyPI wheel onnxruntime==1.32.0 into .tools/onnxruntime/), or set ORT_DYLIB_PATH".to_string()),
+    }
+}
+
+/// The process-wide ONNX Runtime environment, loading [`runtime_library`].
 pub fn environment() -> Result<ort::environment::Environment> {
     ENV.get_or_init(|| {
-        let path = std::env::var("ORT_DYLIB_PATH").map_err(|_| {
-            "ORT_DYLIB_PATH is not set: run the README's set-up command (it installs libonnxruntime.so from the PyPI wheel onnxruntime==1.32.0 into .tools/onnxruntime/) and `source scripts/env.sh`".to_string()
-        })?;
-        if !Path::new(&path).exists() {
-            return Err(format!("ORT_DYLIB_PATH={path} does not exist: run scripts/setup-deps.sh"));
-        }
+        let path = runtime_library()?;
+        let path = path.display().to_string();
         ort::init_from(&path)
             .map_err(|e| format!("loading {path}: {e}"))?
             .with_name("modnav")

@@ -2,20 +2,15 @@
 //! against hand computation; manifests and their errors; the content-hash cache; and, where the
 //! set-up step installed it, the real EfficientNet-Lite0 classifying Debian's darknet photos.
 
+use modnav_core::cosine;
 use modnav_core::Rgb8;
-use modnav_embed::{cosine, CachedEncoder, Encoder, OnnxEncoder};
+use modnav_embed::{CachedEncoder, Encoder, OnnxEncoder};
 use std::path::{Path, PathBuf};
 
+/// Whether ONNX Runtime can be loaded (else the test reports itself skipped, or fails under
+/// MODNAV_REQUIRE_TOOLS=1: see modnav_testkit).
 fn runtime_available() -> bool {
-    let ok = std::env::var("ORT_DYLIB_PATH").is_ok_and(|p| Path::new(&p).exists());
-    if !ok {
-        assert!(
-            std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1"),
-            "ORT_DYLIB_PATH must point at libonnxruntime.so (scripts/setup-deps.sh installs it)"
-        );
-        eprintln!("skipped: ORT_DYLIB_PATH not set (run `source scripts/env.sh` after scripts/setup-deps.sh)");
-    }
-    ok
+    modnav_testkit::available("ONNX Runtime (libonnxruntime.so)", modnav_embed::onnx::runtime_library()).is_some()
 }
 
 const DIM: usize = 4;
@@ -139,12 +134,6 @@ fn cache_serves_repeated_images() {
     assert_eq!(again[1], first[0]);
 }
 
-fn tools() -> PathBuf {
-    std::env::var("MODNAV_TOOLS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.tools"))
-}
-
 fn load_jpeg(p: &Path) -> Rgb8 {
     let im = image::open(p).unwrap().to_rgb8();
     Rgb8 { width: im.width(), height: im.height(), data: im.pixels().map(|p| p.0).collect() }
@@ -152,18 +141,10 @@ fn load_jpeg(p: &Path) -> Rgb8 {
 
 #[test]
 fn efficientnet_lite0_classifies_the_darknet_photos() {
-    let model = tools().join("models/efficientnet-lite0/model.toml");
-    let photos = tools().join("darknet/usr/share/darknet/data");
-    if !model.is_file() || !photos.join("dog.jpg").is_file() || !runtime_available() {
-        assert!(
-            std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1"),
-            "{} and {} must exist (scripts/setup-deps.sh converts the model and unpacks darknet)",
-            model.display(),
-            photos.display()
-        );
-        eprintln!("skipped: EfficientNet-Lite0 or the darknet photos are not installed");
+    let (Some(model), Some(photos)) = (modnav_testkit::model("efficientnet-lite0"), modnav_testkit::darknet_photos())
+    else {
         return;
-    }
+    };
     let enc = OnnxEncoder::open(&model).unwrap();
     let imgs: Vec<Rgb8> =
         ["dog", "eagle", "kite"].iter().map(|n| load_jpeg(&photos.join(format!("{n}.jpg")))).collect();

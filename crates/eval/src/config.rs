@@ -8,7 +8,7 @@
 //! `true`, `"text"`, `[0, 4]`) and, when it is not one, as a string (`--set policy=imprint`).
 //! Relative paths are relative to the working directory, as on the command line.
 
-use crate::runner::RunOptions;
+use crate::options::RunOptions;
 use crate::EvalError;
 use modnav_core::InputError;
 use serde_json::Value;
@@ -189,7 +189,7 @@ mod tests {
         let red = sweep(Some(&p), &[], "explore.reduction=mean,harmonic").unwrap();
         assert_eq!(red[1].options.explore.reduction, modnav_map::Reduction::Harmonic);
         let own = load(Some(&p), &["explore.place_score=own_cell".into()]).unwrap();
-        assert_eq!(own.explore.place_score, modnav_map::embedding::PlaceScore::OwnCell);
+        assert_eq!(own.explore.place_score, modnav_map::PlaceScore::OwnCell);
     }
 
     #[test]

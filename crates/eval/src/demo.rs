@@ -12,10 +12,11 @@
 //!    maps' update time and memory: IMPRINT grid vs VLFM value map), in `OUT/tables.md`; the first
 //!    static episode's similarity map is copied to `OUT/similarity.png`.
 
+use crate::options::{EncoderChoice, RetrievalChoice, RunOptions};
 use crate::report::Summary;
-use crate::runner::{run, EncoderChoice, Progress, RetrievalChoice, RunOptions};
+use crate::runner::{run, Progress};
 use crate::{EvalError, PolicyKind};
-use modnav_map::embedding::QueryMode;
+use modnav_map::QueryMode;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -101,7 +102,7 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
                 &modnav_scene::synth::GenOptions { seed, rooms: 4, floors: 1, detail: 1 },
                 &synth,
             )
-            .map_err(|e| EvalError::Other(format!("scene generation: {e}")))?;
+            .map_err(|source| EvalError::Scene { scene: format!("synth_{seed}"), source })?;
         }
     }
     let ds_dir = opts.out.join("dataset");
@@ -115,7 +116,7 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         b.resume = true;
         b.los = modnav_dataset::builder::Los::Raycast;
         b.cache = cache.clone();
-        modnav_dataset::builder::build(&b, &|_| {}).map_err(|e| EvalError::Other(format!("dataset: {e}")))?;
+        modnav_dataset::builder::build(&b, &|_| {})?;
     }
     let total = modnav_dataset::ObjectNavDataset::load(&split)?.episodes().len();
     let stride = total.div_ceil(opts.episodes.max(1)).max(1);
@@ -160,11 +161,11 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         runs.push(DemoRun { name, policy, mode, summary });
     }
     let tables = tables(&runs);
-    modnav_dataset::objectnav::write_atomic(&opts.out.join("tables.md"), tables.as_bytes())?;
+    modnav_core::write_atomic(&opts.out.join("tables.md"), tables.as_bytes())?;
     if let Some(first) = runs.iter().find(|r| r.policy == PolicyKind::ImprintStatic) {
         if let Some(png) = first_png(&opts.out.join("runs").join(&first.name).join("episodes")) {
             let bytes = std::fs::read(&png).map_err(|source| EvalError::Io { path: png.clone(), source })?;
-            modnav_dataset::objectnav::write_atomic(&opts.out.join("similarity.png"), &bytes)?;
+            modnav_core::write_atomic(&opts.out.join("similarity.png"), &bytes)?;
         }
     }
     Ok(DemoReport { runs, tables })

@@ -23,14 +23,16 @@
 //! The query is the category's retrieved images embedded with the run's encoder (`image` mode), as
 //! IMPRINT's image queries; text and both modes need an encoder with a text tower.
 
-use crate::policy::Policy;
+use crate::policy::{Policy, PolicyTiming};
+use crate::EvalError;
 use glam::{Affine2, Vec2, Vec3};
 use modnav_core::{MapPose, Pose, Rgb8, Rng};
 use modnav_embed::Encoder;
-use modnav_map::embedding::{EmbeddingGridConfig, EmbeddingGridMap, Query, QueryMode, Reduction};
+use modnav_map::embedding::{EmbeddingGridConfig, EmbeddingGridMap};
 use modnav_map::geometry::{CameraPose, SensorSpec};
 use modnav_map::interface::{FrontierSource, GoalScorer, Mapper, Payload, Queryable};
 use modnav_map::obstacle::{ObstacleMap, ObstacleMapConfig};
+use modnav_map::query::{score, Query, QueryMode, Reduction};
 use modnav_map::value::{ValueMap, ValueMapConfig};
 use modnav_sim::{Action, EpisodeSpec, GreedyFollower, GridSpace, Observation, Simulator};
 use serde::{Deserialize, Serialize};
@@ -77,7 +79,7 @@ pub struct ExploreOptions {
     pub map_size_m: f32,
     /// How IMPRINT scores a frontier: `{ mean_of_nearest = 3 }` (the thesis code) or `"own_cell"`
     /// (the thesis text).
-    pub place_score: modnav_map::embedding::PlaceScore,
+    pub place_score: modnav_map::PlaceScore,
 }
 
 impl Default for ExploreOptions {
@@ -93,7 +95,7 @@ impl Default for ExploreOptions {
             reduction: Reduction::Mean,
             cell_m: 1.0,
             map_size_m: 50.0,
-            place_score: modnav_map::embedding::PlaceScore::MeanOfNearest(3),
+            place_score: modnav_map::PlaceScore::MeanOfNearest(3),
         }
     }
 }
@@ -102,21 +104,7 @@ impl Default for ExploreOptions {
 pub const IMPRINT_THRESHOLD: f32 = 0.40;
 
 /// Images for a category in a scene (the run's retrieval source).
-pub type Retriever = Arc<dyn Fn(&Simulator, &str, usize) -> Result<Vec<Rgb8>, String> + Send + Sync>;
-
-/// Seconds per part of the policy, summed over an episode.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct PolicyTiming {
-    /// Image encoding.
-    pub encode_s: f64,
-    /// Map updates.
-    pub map_s: f64,
-    /// Of which the goal map (value map or IMPRINT grid).
-    #[serde(default)]
-    pub goal_map_s: f64,
-    /// Target choice and planning.
-    pub plan_s: f64,
-}
+pub type Retriever = Arc<dyn Fn(&Simulator, &str, usize) -> Result<Vec<Rgb8>, EvalError> + Send + Sync>;
 
 /// An exploration policy.
 pub struct ExplorePolicy {
@@ -140,7 +128,7 @@ pub struct ExplorePolicy {
     /// Time per part in the current episode.
     pub timing: PolicyTiming,
     /// Why the last episode could not set up its query, if it could not.
-    pub setup_error: Option<String>,
+    pub setup_error: Option<EvalError>,
 }
 
 impl ExplorePolicy {
@@ -262,7 +250,7 @@ impl ExplorePolicy {
         Some(GridSpace::new(free, w, h, spec.cell_m, world_to_grid, &[gw]))
     }
 
-    fn setup_query(&mut self, spec: &EpisodeSpec, sim: &Simulator) -> Result<Query, String> {
+    fn setup_query(&mut self, spec: &EpisodeSpec, sim: &Simulator) -> Result<Query, EvalError> {
         let key = (sim.scene.source.display().to_string(), spec.category.clone());
         if let Some(q) = self.query_cache.get(&key) {
             return Ok(q.clone());
@@ -281,21 +269,17 @@ pub fn build_query(
     opts: &ExploreOptions,
     spec: &EpisodeSpec,
     sim: &Simulator,
-) -> Result<Query, String> {
+) -> Result<Query, EvalError> {
     let needs_text =
         matches!(opts.query_mode, QueryMode::Text | QueryMode::Both) || opts.reduction == Reduction::Hybrid;
-    let text = if needs_text {
-        Some(encoder.embed_text(&[spec.category.as_str()]).map_err(|e| e.to_string())?.remove(0))
-    } else {
-        None
-    };
+    let text = if needs_text { Some(encoder.embed_text(&[spec.category.as_str()])?.remove(0)) } else { None };
     let images = if matches!(opts.query_mode, QueryMode::Image | QueryMode::Both) || opts.reduction == Reduction::Hybrid
     {
         let imgs = retrieve(sim, &spec.category, opts.images)?;
         if imgs.is_empty() {
-            return Err(format!("no images retrieved for `{}`", spec.category));
+            return Err(EvalError::NoQueryImages(spec.category.clone()));
         }
-        encoder.embed_images(&imgs).map_err(|e| e.to_string())?
+        encoder.embed_images(&imgs)?
     } else {
         Vec::new()
     };
@@ -315,8 +299,8 @@ impl Policy for ExplorePolicy {
         true
     }
 
-    fn setup_error(&self) -> Option<String> {
-        self.setup_error.clone()
+    fn setup_error(&self) -> Option<&EvalError> {
+        self.setup_error.as_ref()
     }
 
     fn timing(&self) -> PolicyTiming {
@@ -396,7 +380,7 @@ impl Policy for ExplorePolicy {
             Ok(q) => {
                 if let Some(g) = &mut self.grid {
                     if let Err(e) = g.set_query(q.clone()) {
-                        self.setup_error = Some(e.to_string());
+                        self.setup_error = Some(e.into());
                     }
                 }
                 self.query = Some(q);
@@ -424,7 +408,7 @@ impl Policy for ExplorePolicy {
         }
         let tg = Instant::now();
         if let (Some(vm), Some(e), Some(q)) = (&mut self.value, &emb, &self.query) {
-            let s = modnav_map::embedding::score(q, e);
+            let s = score(q, e);
             let _ = vm.update_map(rgb, depth, &pose, &Payload::Score(s));
         }
         if let (Some(g), Some(e)) = (&mut self.grid, &emb) {

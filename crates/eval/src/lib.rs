@@ -1,44 +1,135 @@
-//! Policies, pipelines and the evaluation runner.
+//! Policies, pipelines, the evaluation runner and its reports.
 //!
-//! * [`policy`] — the [`Policy`] trait the runner drives, and the `oracle` policy (habitat-sim's
-//!   greedy geodesic follower on the true navmesh to the nearest view point).
-//! * [`runner`] — [`runner::run`]: episodes in parallel (one simulator per worker), per-episode
-//!   results appended to `results.jsonl`, `--resume`, `--shard i/n`, errors recorded, not dropped.
+//! Types first, behaviour after (no module uses one that uses it back):
+//!
+//! * [`options`] — [`RunOptions`], what a run is (saved as `run.json`/`run.toml`), and the choices
+//!   it names; [`config`] — TOML run configurations, `--set`, `--sweep`.
+//! * [`results`] — [`EpisodeResult`], one line of `results.jsonl`, read and written.
+//! * [`episodes`] — dataset episodes as the simulator's `EpisodeSpec`.
+//! * [`policy`] — the [`Policy`] trait the runner drives, [`policy::PolicyTiming`], and the
+//!   `oracle` (habitat-sim's greedy geodesic follower on the true navmesh to the nearest view point).
 //! * [`explore`] — the map-based policies (`frontier`, `random`, `imprint`); [`static_map`] —
 //!   `imprint-static` (map the whole scene, then predict).
+//! * [`runner`] — [`runner::run`]: episodes in parallel (one simulator per worker), per-episode
+//!   results appended to `results.jsonl`, `--resume`, `--shard i/n`, errors recorded, not dropped.
 //! * [`report`] — `summary.json`, `summary.csv` and a Markdown table with per-category rows and
 //!   95 % confidence intervals; [`report::merge`] combines shard outputs.
+//! * [`demo`] — `modnav demo`; [`bench`] — `modnav bench sim`.
 
+/// The README's library example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
+
+pub mod bench;
 pub mod config;
 pub mod demo;
+pub mod episodes;
 pub mod explore;
+pub mod options;
 pub mod policy;
 pub mod report;
+pub mod results;
 pub mod runner;
 pub mod static_map;
 
-pub use policy::{OraclePolicy, Policy, PolicyKind};
+pub use options::{EncoderChoice, RetrievalChoice, RunOptions, SensorChoice};
+pub use policy::{OraclePolicy, Policy, PolicyKind, PolicyTiming};
 pub use report::{summarize, Summary};
-pub use runner::{run, EpisodeResult, RunOptions};
+pub use results::EpisodeResult;
+pub use runner::run;
 
-/// Why a run could not start or finish.
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Why a run, an episode's setup or a pipeline step could not go on.
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {
     /// Bad input, naming file and field.
     #[error(transparent)]
     Input(#[from] modnav_core::InputError),
-    /// The dataset could not be read.
+    /// The dataset could not be read or built.
     #[error(transparent)]
     Dataset(#[from] modnav_dataset::DatasetError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
         /// The file.
-        path: std::path::PathBuf,
+        path: PathBuf,
         /// The cause.
         source: std::io::Error,
     },
-    /// Something else, said in words.
+    /// A scene could not be loaded or generated.
+    #[error("scene `{scene}`: {source}")]
+    Scene {
+        /// The scene id or path.
+        scene: String,
+        /// The cause.
+        source: modnav_scene::SceneError,
+    },
+    /// A scene's navmesh could not be built.
+    #[error("scene `{scene}`: {source}")]
+    Nav {
+        /// The scene id.
+        scene: String,
+        /// The cause.
+        source: modnav_nav::NavError,
+    },
+    /// The sensors could not be opened.
+    #[error("renderer: {0}")]
+    Render(#[from] modnav_render::RenderError),
+    /// The simulator refused a reset or step.
+    #[error(transparent)]
+    Sim(#[from] modnav_sim::SimError),
+    /// The encoder failed.
+    #[error(transparent)]
+    Embed(#[from] modnav_embed::EmbedError),
+    /// Query images could not be retrieved.
+    #[error(transparent)]
+    Retrieve(#[from] modnav_retrieve::RetrieveError),
+    /// A map update or query failed.
+    #[error(transparent)]
+    Map(#[from] modnav_map::MapError),
+    /// The query of an episode has no images.
+    #[error("no images retrieved for `{0}`")]
+    NoQueryImages(String),
+    /// A scene has nothing to map for the static evaluation.
+    #[error("scene {scene}: no island of at least {min_island_m2} m² to map")]
+    NothingToMap {
+        /// The scene.
+        scene: String,
+        /// The smallest island mapped.
+        min_island_m2: f32,
+    },
+    /// A sensor the pipeline needs is not rendered.
+    #[error("{0} needs RGB and depth sensors")]
+    NeedsImages(&'static str),
+    /// The output folder already holds results and `--resume` was not given.
+    #[error("{0} already holds results: pass --resume to continue it, or choose another --out")]
+    ResultsExist(PathBuf),
+    /// `eval merge` was given a folder without results.
+    #[error("{0}: no results.jsonl to merge")]
+    NoResults(PathBuf),
+    /// `eval merge` found one episode in two inputs.
+    #[error("episode {key} is in both {first} and {second}: shards must not overlap")]
+    Overlap {
+        /// The episode key.
+        key: String,
+        /// The first folder holding it.
+        first: PathBuf,
+        /// The second.
+        second: PathBuf,
+    },
+    /// The worker threads could not be started.
+    #[error("worker pool: {0}")]
+    Workers(String),
+    /// An error shared by every episode that needed the same thing (a scene, a scene map).
     #[error("{0}")]
-    Other(String),
+    Shared(Arc<EvalError>),
+}
+
+impl From<modnav_core::FileError> for EvalError {
+    fn from(e: modnav_core::FileError) -> Self {
+        EvalError::Io { path: e.path, source: e.source }
+    }
 }

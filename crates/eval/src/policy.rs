@@ -1,8 +1,23 @@
 //! Policies: what chooses the next action from an observation.
 
+use crate::EvalError;
 use modnav_core::Rng;
 use modnav_sim::{Action, DistanceTo, EpisodeSpec, GreedyFollower, NavSpace, Observation, Simulator};
 use serde::{Deserialize, Serialize};
+
+/// Seconds per part of the policy, summed over an episode.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct PolicyTiming {
+    /// Image encoding.
+    pub encode_s: f64,
+    /// Map updates.
+    pub map_s: f64,
+    /// Of which the goal map (value map or IMPRINT grid).
+    #[serde(default)]
+    pub goal_map_s: f64,
+    /// Target choice and planning.
+    pub plan_s: f64,
+}
 
 /// A policy the runner drives. It is reset at each episode start with a seeded generator.
 pub trait Policy: Send {
@@ -15,11 +30,11 @@ pub trait Policy: Send {
     /// The next action.
     fn act(&mut self, obs: &Observation, sim: &Simulator) -> Action;
     /// Why the episode cannot run with this policy (checked after `reset`), e.g. no query images.
-    fn setup_error(&self) -> Option<String> {
+    fn setup_error(&self) -> Option<&EvalError> {
         None
     }
     /// Time spent per part in the current episode.
-    fn timing(&self) -> crate::explore::PolicyTiming {
+    fn timing(&self) -> PolicyTiming {
         Default::default()
     }
     /// A top-down picture of the episode so far (map, trajectory, goals, predictions), if the

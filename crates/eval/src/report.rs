@@ -6,7 +6,7 @@
 //! DistanceToGoal and steps. Episodes recorded as errors are counted but left out of the means;
 //! an infinite final DistanceToGoal (unreachable) is left out of the DTG mean.
 
-use crate::runner::{read_results, EpisodeResult};
+use crate::results::{read_results, write_results, EpisodeResult, StaticEval, StaticTop, STATIC_KS, STATIC_THRESHOLDS};
 use crate::EvalError;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -183,17 +183,17 @@ pub fn at_distances(results: &[EpisodeResult], distances: &[f32]) -> Vec<AtDista
 
 /// The static table over the episodes that carry static metrics.
 pub fn static_table(results: &[EpisodeResult]) -> Vec<StaticRow> {
-    let st: Vec<&crate::runner::StaticEval> =
+    let st: Vec<&StaticEval> =
         results.iter().filter(|r| r.error.is_none()).filter_map(|r| r.static_eval.as_ref()).collect();
     if st.is_empty() {
         return Vec::new();
     }
-    crate::runner::STATIC_KS
+    STATIC_KS
         .iter()
         .enumerate()
         .map(|(i, &k)| {
-            let rows: Vec<&crate::runner::StaticTop> = st.iter().filter_map(|s| s.top.get(i)).collect();
-            let success = crate::runner::STATIC_THRESHOLDS
+            let rows: Vec<&StaticTop> = st.iter().filter_map(|s| s.top.get(i)).collect();
+            let success = STATIC_THRESHOLDS
                 .iter()
                 .enumerate()
                 .map(|(j, &t)| {
@@ -246,14 +246,6 @@ pub fn summarize(results: &[EpisodeResult]) -> Summary {
         ),
         peak_rss_mib: None,
     }
-}
-
-/// This process's peak resident memory (`VmHWM`), MiB; `None` where `/proc` has no answer.
-pub fn peak_rss_mib() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb / 1024.0)
 }
 
 fn pct(m: &MeanCi) -> String {
@@ -367,17 +359,7 @@ pub fn csv(s: &Summary) -> String {
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), EvalError> {
-    modnav_dataset::objectnav::write_atomic(path, bytes).map_err(EvalError::from)
-}
-
-/// Writes results as JSON lines, atomically.
-pub fn write_results(path: &Path, results: &[EpisodeResult]) -> Result<(), EvalError> {
-    let mut bytes = Vec::new();
-    for r in results {
-        bytes.extend(serde_json::to_vec(r).expect("results serialise"));
-        bytes.push(b'\n');
-    }
-    write(path, &bytes)
+    Ok(modnav_core::write_atomic(path, bytes)?)
 }
 
 /// Writes `summary.json`, `summary.csv` and `summary.md` into `dir`.
@@ -396,16 +378,11 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<Summary, EvalError> {
     for dir in inputs {
         let path = dir.join("results.jsonl");
         if !path.is_file() {
-            return Err(EvalError::Other(format!("{}: no results.jsonl to merge", dir.display())));
+            return Err(EvalError::NoResults(dir.clone()));
         }
         for r in read_results(&path, false)? {
             if let Some((_, first)) = all.get(&r.key) {
-                return Err(EvalError::Other(format!(
-                    "episode {} is in both {} and {}: shards must not overlap",
-                    r.key,
-                    first.display(),
-                    dir.display()
-                )));
+                return Err(EvalError::Overlap { key: r.key.clone(), first: first.clone(), second: dir.clone() });
             }
             all.insert(r.key.clone(), (r, dir.clone()));
         }

@@ -11,272 +11,23 @@
 //! * An episode that cannot run (unknown scene, goals missing, malformed rotation, start off the
 //!   navmesh) is recorded with `"error"` and its reason.
 
+use crate::options::{EncoderChoice, RetrievalChoice, RunOptions, SensorChoice};
 use crate::policy::{OraclePolicy, Policy, PolicyKind};
 use crate::report::{self, summarize, Summary};
+use crate::results::{read_results, EpisodeResult, StaticEval, StaticTop, Timing, STATIC_KS, STATIC_THRESHOLDS};
 use crate::EvalError;
 use modnav_core::Rng;
 use modnav_dataset::{resolve_scene_path, ObjectNavDataset};
-use modnav_nav::{NavSettings, Navigator};
+use modnav_nav::Navigator;
 use modnav_render::Renderer;
 use modnav_scene::Scene;
-use modnav_sim::{AgentConfig, EpisodeSpec, MetricConfig, ObjectNavTask, SensorBackend, Simulator};
+use modnav_sim::{EpisodeSpec, ObjectNavTask, SensorBackend, Simulator};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
-
-/// Which sensors the simulator renders.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SensorChoice {
-    /// Images when the policy needs them, none otherwise.
-    Auto,
-    /// Never render.
-    None,
-    /// Always render with wgpu (to time the simulator with its sensors).
-    Gpu,
-}
-
-impl std::str::FromStr for SensorChoice {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "auto" => Ok(Self::Auto),
-            "none" => Ok(Self::None),
-            "gpu" => Ok(Self::Gpu),
-            o => Err(format!("unknown sensors `{o}` (expected auto, none or gpu)")),
-        }
-    }
-}
-
-/// Everything a run needs; saved as `run.json` beside the results.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct RunOptions {
-    /// The dataset's split file (or its folder).
-    pub dataset: PathBuf,
-    /// Where scene ids are resolved.
-    pub scenes: PathBuf,
-    /// Output folder.
-    pub out: PathBuf,
-    /// The policy.
-    pub policy: PolicyKind,
-    /// Agent and sensors.
-    pub agent: AgentConfig,
-    /// Measures.
-    pub metrics: MetricConfig,
-    /// Worker threads (each with its own simulator).
-    pub workers: usize,
-    /// `(i, n)`: run the episodes whose index ≡ i (mod n).
-    pub shard: (usize, usize),
-    /// Skip episodes already in `results.jsonl`.
-    pub resume: bool,
-    /// Seed of every policy's random choices (per episode: a stream named by its key).
-    pub seed: u64,
-    /// Step limit per episode.
-    pub max_steps: u32,
-    /// Rendering.
-    pub sensors: SensorChoice,
-    /// Navmesh cache folder.
-    pub cache: PathBuf,
-    /// Run at most this many episodes (after sharding), for quick looks.
-    pub limit: Option<usize>,
-    /// Exploration policy settings.
-    #[serde(default)]
-    pub explore: crate::explore::ExploreOptions,
-    /// Encoder of the exploration policies.
-    #[serde(default = "appearance")]
-    pub encoder: EncoderChoice,
-    /// Query image source of the exploration policies.
-    #[serde(default = "catalog")]
-    pub retrieval: RetrievalChoice,
-    /// How `imprint-static` covers a scene.
-    #[serde(default)]
-    pub coverage: crate::static_map::CoverageOptions,
-    /// Write a top-down picture per episode to `episodes/<key>.png` (map policies).
-    #[serde(default)]
-    pub episode_images: bool,
-}
-
-fn appearance() -> EncoderChoice {
-    EncoderChoice::Appearance
-}
-
-fn catalog() -> RetrievalChoice {
-    RetrievalChoice::Catalog
-}
-
-impl RunOptions {
-    /// Options with habitat-lab ObjectNav defaults for `dataset`, `scenes` and `out`.
-    pub fn new(dataset: PathBuf, scenes: PathBuf, out: PathBuf) -> Self {
-        Self {
-            dataset,
-            scenes,
-            out,
-            policy: PolicyKind::Oracle,
-            agent: AgentConfig::default(),
-            metrics: MetricConfig::default(),
-            workers: 1,
-            shard: (0, 1),
-            resume: false,
-            seed: 0,
-            max_steps: 500,
-            sensors: SensorChoice::Auto,
-            cache: modnav_nav::io::default_cache_dir(),
-            limit: None,
-            explore: Default::default(),
-            encoder: EncoderChoice::Appearance,
-            retrieval: RetrievalChoice::Catalog,
-            coverage: Default::default(),
-            episode_images: false,
-        }
-    }
-
-    /// The navmesh settings of the agent (habitat-lab rebuilds the navmesh for the agent's size).
-    pub fn nav_settings(&self) -> NavSettings {
-        NavSettings { agent_radius: self.agent.radius, agent_height: self.agent.height, ..NavSettings::objectnav() }
-    }
-}
-
-/// Seconds spent per part of the loop, summed over an episode's steps.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-pub struct Timing {
-    /// Simulator steps including rendering.
-    pub sim_s: f64,
-    /// Policy decisions (mapping, encoding, planning).
-    pub policy_s: f64,
-    /// Of which image encoding.
-    #[serde(default)]
-    pub encode_s: f64,
-    /// Of which map updates.
-    #[serde(default)]
-    pub map_s: f64,
-    /// Of which target choice and planning.
-    #[serde(default)]
-    pub plan_s: f64,
-    /// Of the map updates, the goal map's (value map or IMPRINT grid).
-    #[serde(default)]
-    pub goal_map_s: f64,
-}
-
-/// The encoder of the exploration policies.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum EncoderChoice {
-    /// The built-in appearance encoder.
-    Appearance,
-    /// An ONNX model described by this `model.toml`.
-    Onnx(PathBuf),
-}
-
-/// Where query images come from.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum RetrievalChoice {
-    /// Renders of the target object's own model (the episode's scene).
-    Catalog,
-    /// `DIR/<category>/*.{jpg,png}`.
-    Dir(PathBuf),
-}
-
-/// One line of `results.jsonl`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EpisodeResult {
-    /// `<scene basename>:<episode id>`, unique in the dataset.
-    pub key: String,
-    /// habitat-lab's re-indexed episode id.
-    pub episode_id: String,
-    /// Scene id.
-    pub scene_id: String,
-    /// Target category.
-    pub category: String,
-    /// Policy name.
-    pub policy: String,
-    /// Success (absent on error).
-    pub success: Option<bool>,
-    /// SPL.
-    pub spl: Option<f64>,
-    /// SoftSPL.
-    pub soft_spl: Option<f64>,
-    /// Final DistanceToGoal (null when infinite).
-    pub distance_to_goal: Option<f64>,
-    /// DistanceToGoal at reset.
-    pub d0: Option<f64>,
-    /// Steps taken.
-    pub steps: u32,
-    /// Σ 3-D displacement, metres.
-    pub path_length: f64,
-    /// Steps that collided.
-    pub collisions: u32,
-    /// Wall time, seconds (the only field that differs between identical runs).
-    pub wall_time_s: f64,
-    /// Time breakdown.
-    pub timing: Timing,
-    /// Why the episode could not run.
-    pub error: Option<String>,
-    /// Bytes the policy's goal map (value map or IMPRINT grid) held at the end.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub map_bytes: Option<u64>,
-    /// Whether the agent called STOP (for success at other thresholds).
-    #[serde(default)]
-    pub stop_called: Option<bool>,
-    /// `imprint-static`: the ranked predictions and SR@{1,2,3} m / DTG for k ∈ {1,3,5}.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub static_eval: Option<StaticEval>,
-}
-
-/// A static episode's predictions and metrics.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StaticEval {
-    /// Predicted places, best first: `[x, y, z, score]` (world).
-    pub predictions: Vec<[f32; 4]>,
-    /// One row per k.
-    pub top: Vec<StaticTop>,
-}
-
-/// Static metrics for one k.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StaticTop {
-    /// Predictions considered.
-    pub k: usize,
-    /// Distance from the nearest of them to the nearest goal instance (null: none).
-    pub dtg: Option<f64>,
-    /// `(threshold m, success)`.
-    pub success: Vec<(f32, bool)>,
-}
-
-/// The k values of the static table.
-pub const STATIC_KS: [usize; 3] = [1, 3, 5];
-/// The success thresholds of the static table, metres.
-pub const STATIC_THRESHOLDS: [f32; 3] = [1.0, 2.0, 3.0];
-
-impl EpisodeResult {
-    fn error(spec_key: String, id: String, scene: String, category: String, policy: &str, why: String) -> Self {
-        Self {
-            key: spec_key,
-            episode_id: id,
-            scene_id: scene,
-            category,
-            policy: policy.into(),
-            success: None,
-            spl: None,
-            soft_spl: None,
-            distance_to_goal: None,
-            d0: None,
-            steps: 0,
-            path_length: 0.0,
-            collisions: 0,
-            wall_time_s: 0.0,
-            timing: Timing::default(),
-            error: Some(why),
-            map_bytes: None,
-            stop_called: None,
-            static_eval: None,
-        }
-    }
-}
 
 /// What the progress callback sees after each episode.
 #[derive(Debug, Clone, Copy, Default)]
@@ -302,41 +53,7 @@ impl Progress {
     }
 }
 
-/// Reads `results.jsonl`, cutting off a torn last line; returns the results.
-pub fn read_results(path: &Path, repair: bool) -> Result<Vec<EpisodeResult>, EvalError> {
-    let io = |source| EvalError::Io { path: path.into(), source };
-    let bytes = match std::fs::read(path) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(io(e)),
-    };
-    let mut out = Vec::new();
-    let mut good = 0usize;
-    for (lineno, line) in bytes.split_inclusive(|b| *b == b'\n').enumerate() {
-        let complete = line.ends_with(b"\n");
-        match serde_json::from_slice::<EpisodeResult>(line) {
-            Ok(r) if complete => {
-                out.push(r);
-                good += line.len();
-            }
-            _ if !complete => break, // torn by a kill: dropped below
-            Err(e) => {
-                return Err(modnav_core::InputError::new(path, format!("line {}", lineno + 1), "an episode result")
-                    .found(e)
-                    .into())
-            }
-            Ok(_) => unreachable!(),
-        }
-    }
-    if repair && good < bytes.len() {
-        tracing::warn!("{}: dropping a torn last line ({} bytes)", path.display(), bytes.len() - good);
-        let f = std::fs::OpenOptions::new().write(true).open(path).map_err(io)?;
-        f.set_len(good as u64).map_err(io)?;
-    }
-    Ok(out)
-}
-
-type Loaded = Result<(Arc<Scene>, Arc<Navigator>), String>;
+type Loaded = Result<(Arc<Scene>, Arc<Navigator>), Arc<EvalError>>;
 
 struct Worker {
     policy: Box<dyn Policy>,
@@ -354,15 +71,18 @@ impl Shared<'_> {
     fn scene(&self, scene_id: &str) -> &Loaded {
         self.scenes[scene_id].get_or_init(|| {
             let path = resolve_scene_path(&self.opts.scenes, scene_id);
-            let scene = modnav_scene::load_scene(&path, None).map_err(|e| format!("scene `{scene_id}`: {e}"))?;
-            let (nm, _) = modnav_nav::io::load_or_build(&scene, &self.opts.nav_settings(), &self.opts.cache)
-                .map_err(|e| format!("scene `{scene_id}`: {e}"))?;
+            let scene = modnav_scene::load_scene(&path, None)
+                .map_err(|source| EvalError::Scene { scene: scene_id.into(), source })?;
+            let settings = self.opts.nav_settings();
+            let soup = scene.collision_triangles(settings.include_static_objects);
+            let (nm, _) = modnav_nav::io::load_or_build(&soup, &settings, &self.opts.cache)
+                .map_err(|source| EvalError::Nav { scene: scene_id.into(), source })?;
             Ok((Arc::new(scene), Arc::new(Navigator::new(nm))))
         })
     }
 }
 
-fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) -> Result<Box<dyn Policy>, String> {
+fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) -> Result<Box<dyn Policy>, EvalError> {
     use crate::explore::{ExploreKind, ExplorePolicy};
     let kind = match opts.policy {
         PolicyKind::Oracle => {
@@ -379,7 +99,7 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
     };
     let encoder: Arc<dyn modnav_embed::Encoder> = match &opts.encoder {
         EncoderChoice::Appearance => Arc::new(modnav_embed::AppearanceEncoder),
-        EncoderChoice::Onnx(p) => Arc::new(modnav_embed::OnnxEncoder::open(p).map_err(|e| e.to_string())?),
+        EncoderChoice::Onnx(p) => Arc::new(modnav_embed::OnnxEncoder::open(p)?),
     };
     let seed = opts.seed;
     let retrieve: crate::explore::Retriever = match &opts.retrieval {
@@ -387,7 +107,7 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
             let src = modnav_retrieve::folder::FolderSource { root: d.clone() };
             Arc::new(move |_sim, q, n| {
                 use modnav_retrieve::ImageSource;
-                src.fetch(q, n).map(|f| f.images.into_iter().map(|r| r.image).collect()).map_err(|e| e.to_string())
+                Ok(src.fetch(q, n).map(|f| f.images.into_iter().map(|r| r.image).collect())?)
             })
         }
         RetrievalChoice::Catalog => {
@@ -401,16 +121,14 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
                     match m.get(&key) {
                         Some(s) => s.clone(),
                         None => {
-                            let s = Arc::new(
-                                modnav_retrieve::catalog::CatalogSource::new(sim.scene.clone(), 224, seed)
-                                    .map_err(|e| e.to_string())?,
-                            );
+                            let s =
+                                Arc::new(modnav_retrieve::catalog::CatalogSource::new(sim.scene.clone(), 224, seed)?);
                             m.insert(key, s.clone());
                             s
                         }
                     }
                 };
-                src.fetch(q, n).map(|f| f.images.into_iter().map(|r| r.image).collect()).map_err(|e| e.to_string())
+                Ok(src.fetch(q, n).map(|f| f.images.into_iter().map(|r| r.image).collect())?)
             })
         }
     };
@@ -432,7 +150,7 @@ fn simulator<'a>(
     renderer: &mut Option<Box<Renderer>>,
     shared: &Shared<'_>,
     scene_id: &str,
-) -> Result<&'a mut Simulator, String> {
+) -> Result<&'a mut Simulator, EvalError> {
     {
         if slot.as_ref().is_none_or(|(s, _)| s != scene_id) {
             if let Some((_, old)) = slot.take() {
@@ -440,20 +158,18 @@ fn simulator<'a>(
                     *renderer = Some(r);
                 }
             }
-            let (scene, nav) = shared.scene(scene_id).clone()?;
+            let (scene, nav) = shared.scene(scene_id).clone().map_err(EvalError::Shared)?;
             let sensors = if shared.render {
                 let r = match renderer.take() {
                     Some(r) => r,
-                    None => Box::new(
-                        Renderer::new(modnav_render::Backend::from_env()).map_err(|e| format!("renderer: {e}"))?,
-                    ),
+                    None => Box::new(Renderer::from_env()?),
                 };
                 let g = r.upload(&scene);
                 SensorBackend::Gpu(r, Box::new(g))
             } else {
                 SensorBackend::None
             };
-            let sim = Simulator::new(scene, nav, shared.opts.agent.clone(), sensors).map_err(|e| e.to_string())?;
+            let sim = Simulator::new(scene, nav, shared.opts.agent.clone(), sensors)?;
             *slot = Some((scene_id.to_string(), sim));
         }
         Ok(&mut slot.as_mut().expect("simulator").1)
@@ -470,10 +186,7 @@ impl Worker {
         let dir = opts.out.join("episodes");
         let name: String =
             spec.key.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
-        let png = modnav_map::viz::encode_png(&img);
-        if let Err(e) = std::fs::create_dir_all(&dir).map_err(|e| e.to_string()).and_then(|_| {
-            modnav_dataset::objectnav::write_atomic(&dir.join(format!("{name}.png")), &png).map_err(|e| e.to_string())
-        }) {
+        if let Err(e) = modnav_core::write_atomic(&dir.join(format!("{name}.png")), &modnav_core::encode_png(&img)) {
             tracing::warn!("episode image {}: {e}", spec.key);
         }
     }
@@ -493,7 +206,7 @@ impl Worker {
         let t0 = Instant::now();
         let sim = match simulator(&mut self.sim, &mut self.renderer, shared, &spec.scene_id) {
             Ok(s) => s,
-            Err(why) => return fail(why),
+            Err(why) => return fail(why.to_string()),
         };
         if !sim.nav.mesh.is_navigable(spec.start_position) {
             return fail(format!("start_position {:?} is not navigable", spec.start_position.to_array()));
@@ -505,7 +218,7 @@ impl Worker {
         };
         self.policy.reset(spec, sim, Rng::stream(opts.seed, &spec.key));
         if let Some(why) = self.policy.setup_error() {
-            return fail(why);
+            return fail(why.to_string());
         }
         if let Some(pred) = self.policy.static_predictions() {
             self.write_image(opts, spec);
@@ -612,17 +325,14 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
         read_results(&results_path, true)?
     } else {
         if std::fs::metadata(&results_path).is_ok_and(|m| m.len() > 0) {
-            return Err(EvalError::Other(format!(
-                "{} already holds results: pass --resume to continue it, or choose another --out",
-                results_path.display()
-            )));
+            return Err(EvalError::ResultsExist(results_path));
         }
         Vec::new()
     };
     let run_json = serde_json::to_vec_pretty(opts).expect("options serialise");
-    modnav_dataset::objectnav::write_atomic(&opts.out.join("run.json"), &run_json)?;
+    modnav_core::write_atomic(&opts.out.join("run.json"), &run_json)?;
     if let Some(t) = crate::config::to_toml(opts) {
-        modnav_dataset::objectnav::write_atomic(&opts.out.join("run.toml"), t.as_bytes())?;
+        modnav_core::write_atomic(&opts.out.join("run.toml"), t.as_bytes())?;
     }
 
     // Episodes of this shard, as specs or as errors.
@@ -632,7 +342,7 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
         if i % sn != si {
             continue;
         }
-        specs.push(EpisodeSpec::from_objectnav(e).map_err(|err| {
+        specs.push(crate::episodes::spec(e).map_err(|err| {
             EpisodeResult::error(
                 e.key(),
                 e.id(),
@@ -678,7 +388,7 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
 
     // Built once here so that a bad encoder or model fails the run before any episode.
     let maps = Arc::new(crate::static_map::SceneMapCache::default());
-    let probe = make_policy(opts, &maps).map_err(EvalError::Other)?;
+    let probe = make_policy(opts, &maps)?;
     let render = match opts.sensors {
         SensorChoice::None => false,
         SensorChoice::Gpu => true,
@@ -693,7 +403,7 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.workers.max(1))
         .build()
-        .map_err(|e| EvalError::Other(format!("worker pool: {e}")))?;
+        .map_err(|e| EvalError::Workers(e.to_string()))?;
     let write_err: Mutex<Option<EvalError>> = Mutex::new(None);
     pool.install(|| {
         todo.par_iter().with_max_len(1).for_each_init(
@@ -726,9 +436,9 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     let mut all = read_results(&results_path, true)?;
     all.sort_by(|a, b| a.key.cmp(&b.key));
     all.dedup_by(|a, b| a.key == b.key);
-    report::write_results(&results_path, &all)?;
+    crate::results::write_results(&results_path, &all)?;
     let mut summary = summarize(&all);
-    summary.peak_rss_mib = report::peak_rss_mib();
+    summary.peak_rss_mib = modnav_core::fs::peak_rss_bytes().map(|b| b as f64 / 1048576.0);
     report::write_reports(&opts.out, &summary)?;
     Ok(summary)
 }

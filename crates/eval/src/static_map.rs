@@ -12,12 +12,15 @@
 //! SR@{1,2,3} m and DTG for k ∈ {1,3,5} follow `modnav_sim::metrics::static_metrics` (horizontal
 //! distance from the nearest of the k cell centres to the nearest goal instance, success `≤`).
 
+use crate::policy::PolicyTiming;
+use crate::EvalError;
 use glam::{Quat, Vec3};
 use modnav_core::{MapPose, Pose};
 use modnav_embed::Encoder;
-use modnav_map::embedding::{EmbeddingGridConfig, EmbeddingGridMap, Query};
+use modnav_map::embedding::{EmbeddingGridConfig, EmbeddingGridMap};
 use modnav_map::geometry::{CameraPose, SensorSpec};
 use modnav_map::interface::{Mapper, Payload};
+use modnav_map::Query;
 use modnav_sim::Simulator;
 use serde::{Deserialize, Serialize};
 
@@ -90,17 +93,16 @@ pub fn map_scene(
     encoder: &dyn Encoder,
     cell_m: f32,
     opts: &CoverageOptions,
-) -> Result<SceneMap, String> {
+) -> Result<SceneMap, EvalError> {
     let t0 = std::time::Instant::now();
     let c = &sim.config;
     let sensor = SensorSpec { intrinsics: *sim.intrinsics(), min_depth: c.min_depth, max_depth: c.max_depth };
     let poses = coverage_poses(&sim.nav.mesh, opts);
     if poses.is_empty() {
-        return Err(format!(
-            "scene {}: no island of at least {} m² to map",
-            sim.scene.source.display(),
-            opts.min_island_m2
-        ));
+        return Err(EvalError::NothingToMap {
+            scene: sim.scene.source.display().to_string(),
+            min_island_m2: opts.min_island_m2,
+        });
     }
     let mut floors = Vec::new();
     let mut frames = 0;
@@ -110,14 +112,14 @@ pub fn map_scene(
         for p in &pts {
             for h in 0..opts.headings.max(1) {
                 let yaw = std::f32::consts::TAU * h as f32 / opts.headings.max(1) as f32;
-                let obs = sim.reset(*p, Quat::from_rotation_y(yaw)).map_err(|e| e.to_string())?;
+                let obs = sim.reset(*p, Quat::from_rotation_y(yaw))?;
                 let (Some(rgb), Some(depth)) = (&obs.rgb, &obs.depth) else {
-                    return Err("static mapping needs RGB and depth sensors".into());
+                    return Err(EvalError::NeedsImages("static mapping"));
                 };
-                let emb = encoder.embed_images(std::slice::from_ref(rgb)).map_err(|e| e.to_string())?.remove(0);
+                let emb = encoder.embed_images(std::slice::from_ref(rgb))?.remove(0);
                 let cam = MapPose::from_world(&obs.camera, &anchor);
                 let pose = CameraPose { x: cam.x, y: cam.y, z: cam.z, yaw: cam.yaw, pitch: obs.state.tilt };
-                grid.update_map(rgb, depth, &pose, &Payload::Global(&emb)).map_err(|e| e.to_string())?;
+                grid.update_map(rgb, depth, &pose, &Payload::Global(&emb))?;
                 frames += 1;
             }
         }
@@ -129,10 +131,10 @@ pub fn map_scene(
 impl SceneMap {
     /// The `k` best cells for `query` over every floor: world positions (cell centre at the
     /// island's height) and scores, best first (ties: floor order, then cell order).
-    pub fn predict(&self, query: &Query, k: usize) -> Result<Vec<(Vec3, f32)>, String> {
+    pub fn predict(&self, query: &Query, k: usize) -> Result<Vec<(Vec3, f32)>, EvalError> {
         let mut all = Vec::new();
         for f in &self.floors {
-            for (_, (x, y), s) in f.grid.top_k_for(query, k).map_err(|e| e.to_string())? {
+            for (_, (x, y), s) in f.grid.top_k_for(query, k)? {
                 all.push((MapPose::point_to_world(Vec3::new(x, y, 0.0), &f.anchor), s));
             }
         }
@@ -149,9 +151,9 @@ impl SceneMap {
         query: &Query,
         goals: &[Vec3],
         predictions: &[Vec3],
-    ) -> Result<modnav_core::Rgb8, String> {
-        let f = self.floors.get(floor).ok_or_else(|| format!("no floor {floor}"))?;
-        f.grid.check_query(query).map_err(|e| e.to_string())?;
+    ) -> Option<modnav_core::Rgb8> {
+        let f = self.floors.get(floor)?;
+        f.grid.check_query(query).ok()?;
         let scores = f.grid.scores_for(query);
         let cells = f.grid.config().cells;
         let (lo, hi) = scores.iter().fold((f32::MAX, f32::MIN), |(a, b), (_, s)| (a.min(*s), b.max(*s)));
@@ -174,7 +176,7 @@ impl SceneMap {
             let (x, y) = fine.center(c);
             let cell = cells.cell_of(x, y)?;
             let s = *lookup.get(&cell)?;
-            Some(modnav_map::viz::heat(if hi > lo { (s - lo) / (hi - lo) } else { 1.0 }))
+            Some(modnav_core::draw::heat(if hi > lo { (s - lo) / (hi - lo) } else { 1.0 }))
         });
         let map_xy = |p: &Vec3| {
             let m = MapPose::point_from_world(*p, &f.anchor);
@@ -189,7 +191,7 @@ impl SceneMap {
         for p in goals {
             canvas.dot(map_xy(p), [220, 20, 20]);
         }
-        Ok(canvas.finish())
+        Some(canvas.finish())
     }
 
     /// Embedded cells over all floors.
@@ -199,7 +201,10 @@ impl SceneMap {
 }
 
 type SceneMaps = std::sync::Mutex<
-    std::collections::BTreeMap<String, std::sync::Arc<std::sync::OnceLock<Result<std::sync::Arc<SceneMap>, String>>>>,
+    std::collections::BTreeMap<
+        String,
+        std::sync::Arc<std::sync::OnceLock<Result<std::sync::Arc<SceneMap>, std::sync::Arc<EvalError>>>>,
+    >,
 >;
 
 /// Scene maps shared by every worker of a run (each scene is mapped once).
@@ -214,13 +219,15 @@ impl SceneMapCache {
         encoder: &dyn Encoder,
         cell_m: f32,
         opts: &CoverageOptions,
-    ) -> Result<std::sync::Arc<SceneMap>, String> {
+    ) -> Result<std::sync::Arc<SceneMap>, EvalError> {
         let key = sim.scene.source.display().to_string();
         let cell = {
             let mut m = self.0.lock().unwrap_or_else(|p| p.into_inner());
             m.entry(key).or_default().clone()
         };
-        cell.get_or_init(|| map_scene(sim, encoder, cell_m, opts).map(std::sync::Arc::new)).clone()
+        cell.get_or_init(|| map_scene(sim, encoder, cell_m, opts).map(std::sync::Arc::new).map_err(std::sync::Arc::new))
+            .clone()
+            .map_err(EvalError::Shared)
     }
 }
 
@@ -235,8 +242,8 @@ pub struct StaticPolicy {
     map: Option<std::sync::Arc<SceneMap>>,
     predictions: Option<Vec<(Vec3, f32)>>,
     query: Option<Query>,
-    error: Option<String>,
-    timing: crate::explore::PolicyTiming,
+    error: Option<EvalError>,
+    timing: PolicyTiming,
 }
 
 /// Predictions kept per episode (the largest k of the static table).
@@ -290,7 +297,7 @@ impl crate::Policy for StaticPolicy {
                 self.error = Some(e);
             }
         }
-        self.timing = crate::explore::PolicyTiming { map_s: t0.elapsed().as_secs_f64(), ..Default::default() };
+        self.timing = PolicyTiming { map_s: t0.elapsed().as_secs_f64(), ..Default::default() };
     }
     fn reset(&mut self, spec: &modnav_sim::EpisodeSpec, sim: &Simulator, _rng: modnav_core::Rng) {
         self.predictions = None;
@@ -309,10 +316,10 @@ impl crate::Policy for StaticPolicy {
     fn act(&mut self, _obs: &modnav_sim::Observation, _sim: &Simulator) -> modnav_sim::Action {
         modnav_sim::Action::Stop
     }
-    fn setup_error(&self) -> Option<String> {
-        self.error.clone()
+    fn setup_error(&self) -> Option<&EvalError> {
+        self.error.as_ref()
     }
-    fn timing(&self) -> crate::explore::PolicyTiming {
+    fn timing(&self) -> PolicyTiming {
         self.timing
     }
     fn episode_image(&self, spec: &modnav_sim::EpisodeSpec) -> Option<modnav_core::Rgb8> {
@@ -325,7 +332,7 @@ impl crate::Policy for StaticPolicy {
             .iter()
             .position(|f| pred.first().is_some_and(|p| (p.y - f.anchor.position.y).abs() < 0.5))
             .unwrap_or(0);
-        map.similarity_image(floor, q, &spec.goal_positions, &pred).ok()
+        map.similarity_image(floor, q, &spec.goal_positions, &pred)
     }
 
     fn map_bytes(&self) -> Option<usize> {

@@ -6,9 +6,7 @@ use modnav_eval::PolicyKind;
 
 #[test]
 fn demo_runs_every_policy_and_writes_its_tables() {
-    if modnav_render::Renderer::new(modnav_render::Backend::from_env()).is_err() {
-        assert!(std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1"), "no wgpu adapter");
-        eprintln!("skipped: no wgpu adapter");
+    if modnav_testkit::available("a wgpu adapter", modnav_render::Renderer::from_env()).is_none() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

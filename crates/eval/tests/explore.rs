@@ -3,14 +3,13 @@
 //! and the same seed gives the same results.
 
 use modnav_dataset::builder::{build, BuildOptions, Los};
-use modnav_eval::runner::{read_results, run, RunOptions};
+use modnav_eval::results::read_results;
 use modnav_eval::PolicyKind;
+use modnav_eval::{run, RunOptions};
 
 #[test]
 fn exploration_policies_run_and_are_reproducible() {
-    if modnav_render::Renderer::new(modnav_render::Backend::from_env()).is_err() {
-        assert!(std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1"), "no wgpu adapter");
-        eprintln!("skipped: no wgpu adapter");
+    if modnav_testkit::available("a wgpu adapter", modnav_render::Renderer::from_env()).is_none() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -68,7 +67,7 @@ fn exploration_policies_run_and_are_reproducible() {
         // DTG by hand from the recorded predictions: min over the top-k of the nearest goal.
         let ds = modnav_dataset::ObjectNavDataset::load(&root.join("ds/val.json.gz")).unwrap();
         let ep = ds.episodes().into_iter().find(|e| e.key() == r.key).unwrap();
-        let spec = modnav_sim::EpisodeSpec::from_objectnav(&ep).unwrap();
+        let spec = modnav_eval::episodes::spec(&ep).unwrap();
         for row in &st.top {
             let d = st.predictions[..row.k]
                 .iter()

@@ -5,7 +5,8 @@
 
 use modnav_dataset::builder::{build, BuildOptions, Los};
 use modnav_dataset::ObjectNavDataset;
-use modnav_eval::runner::{read_results, run, EpisodeResult, RunOptions};
+use modnav_eval::results::read_results;
+use modnav_eval::{run, EpisodeResult, RunOptions};
 use modnav_nav::{NavMesh, NavSettings, Navigator};
 use std::path::{Path, PathBuf};
 
@@ -67,7 +68,7 @@ fn dataset_oracle_determinism_shards_and_resume() {
     for e in ds.episodes() {
         let nav = navs.entry(e.episode.scene_id.clone()).or_insert_with(|| {
             let s = modnav_scene::load_scene(&f.root.join("scenes").join(&e.episode.scene_id), None).unwrap();
-            Navigator::new(NavMesh::build(&s, &NavSettings::objectnav()).unwrap())
+            Navigator::new(NavMesh::build(&s.collision_triangles(true), &NavSettings::objectnav()).unwrap())
         });
         let d = nav.geodesic_distance_to_any(e.episode.start_position(), &e.view_point_positions());
         assert!((3.0 - 1e-3..=10.0 + 1e-3).contains(&d), "episode {}: geodesic {d}", e.key());

@@ -13,10 +13,13 @@
 //!   vector, reduced by [`Reduction`]; top-k with a deterministic tie-break (score descending, then
 //!   cell index ascending); the navigate switch is `top score ≥ threshold` (inclusive).
 
-use crate::geometry::{FrameGeometry, SensorSpec};
+use crate::error::MapError;
+use crate::geometry::{clip, cone_confidence, polygon_area, FrameGeometry, SensorSpec};
 use crate::grid::{BitGrid, Cell, Centring, GridSpec};
-use crate::interface::{GoalScorer, LayerView, MapError, MapLayers, Mapper, Payload, Queryable, UpdateStats};
+use crate::interface::{GoalScorer, LayerView, MapLayers, Mapper, Payload, Queryable, UpdateStats};
+use crate::query::{mean, score, Query, QueryMode, Reduction};
 use crate::raster;
+use modnav_core::cosine;
 use modnav_core::Rgb8;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -30,44 +33,6 @@ pub enum UpdateRule {
     RunningMean,
     /// Mean weighted by the value-map cone confidence at the cell.
     ConfidenceWeighted,
-}
-
-/// How one similarity grid per query vector is reduced to one score per cell.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Reduction {
-    /// Arithmetic mean of the similarities.
-    Mean,
-    /// Harmonic mean `n / Σ 1/vᵢ`. Guard: similarities ≤ 1e-6 count as 1e-6, so any non-positive
-    /// similarity drives the score to ≈ 0 (below every cell whose similarities are all positive).
-    Harmonic,
-    /// The thesis' hybrid: harmonic mean of (text similarity, arithmetic mean of image similarities).
-    Hybrid,
-}
-
-/// Which query vectors are used.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum QueryMode {
-    /// The text embedding only.
-    Text,
-    /// The image embeddings only.
-    Image,
-    /// Text and images.
-    Both,
-}
-
-/// A query: a text embedding and retrieved image embeddings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Query {
-    /// Text embedding.
-    pub text: Option<Vec<f32>>,
-    /// Image embeddings.
-    pub images: Vec<Vec<f32>>,
-    /// Which are used.
-    pub mode: QueryMode,
-    /// Reduction over the used vectors.
-    pub reduction: Reduction,
 }
 
 /// Ranked cells: `(cell, metric centre, score)`, best first.
@@ -141,27 +106,6 @@ pub struct EmbeddingGridMap {
     dim: Option<usize>,
     query: Option<Query>,
     trajectory: Vec<(f32, f32)>,
-}
-
-/// Cosine similarity with norms clamped at 1e-8.
-pub fn cosine(a: &[f32], b: &[f32]) -> f32 {
-    let (mut d, mut na, mut nb) = (0f32, 0f32, 0f32);
-    for (x, y) in a.iter().zip(b) {
-        d += x * y;
-        na += x * x;
-        nb += y * y;
-    }
-    d / (na.sqrt().max(1e-8) * nb.sqrt().max(1e-8))
-}
-
-/// Arithmetic mean.
-pub fn mean(v: &[f32]) -> f32 {
-    v.iter().sum::<f32>() / v.len().max(1) as f32
-}
-
-/// Harmonic mean with the documented guard (values ≤ 1e-6 count as 1e-6).
-pub fn harmonic(v: &[f32]) -> f32 {
-    v.len() as f32 / v.iter().map(|x| 1.0 / x.max(1e-6)).sum::<f32>()
 }
 
 impl EmbeddingGridMap {
@@ -479,60 +423,6 @@ impl EmbeddingGridMap {
     }
 }
 
-/// The reduced score of embedding `e` for query `q`.
-pub fn score(q: &Query, e: &[f32]) -> f32 {
-    let text = q.text.as_ref().map(|t| cosine(t, e));
-    let imgs: Vec<f32> = q.images.iter().map(|i| cosine(i, e)).collect();
-    let used: Vec<f32> = match q.mode {
-        QueryMode::Text => text.into_iter().collect(),
-        QueryMode::Image => imgs.clone(),
-        QueryMode::Both => text.into_iter().chain(imgs.iter().copied()).collect(),
-    };
-    match q.reduction {
-        Reduction::Mean => mean(&used),
-        Reduction::Harmonic => harmonic(&used),
-        Reduction::Hybrid => harmonic(&[text.unwrap_or(0.0), mean(&imgs)]),
-    }
-}
-
-/// Shoelace area of a simple polygon.
-pub fn polygon_area(p: &[(f32, f32)]) -> f32 {
-    let n = p.len();
-    (0..n).map(|i| p[i].0 * p[(i + 1) % n].1 - p[(i + 1) % n].0 * p[i].1).sum::<f32>().abs() * 0.5
-}
-
-/// Sutherland–Hodgman clip of polygon `subject` by the convex counter-clockwise polygon `clipper`.
-pub fn clip(subject: &[(f32, f32)], clipper: &[(f32, f32)]) -> Vec<(f32, f32)> {
-    let mut out = subject.to_vec();
-    for i in 0..clipper.len() {
-        let (a, b) = (clipper[i], clipper[(i + 1) % clipper.len()]);
-        let inside = |p: (f32, f32)| (b.0 - a.0) * (p.1 - a.1) - (b.1 - a.1) * (p.0 - a.0) >= 0.0;
-        let cross = |p: (f32, f32), q: (f32, f32)| {
-            let (dx, dy) = (q.0 - p.0, q.1 - p.1);
-            let (ex, ey) = (b.0 - a.0, b.1 - a.1);
-            let t = ((a.0 - p.0) * ey - (a.1 - p.1) * ex) / (dx * ey - dy * ex);
-            (p.0 + t * dx, p.1 + t * dy)
-        };
-        let input = std::mem::take(&mut out);
-        for j in 0..input.len() {
-            let (p, q) = (input[j], input[(j + 1) % input.len()]);
-            match (inside(p), inside(q)) {
-                (true, true) => out.push(q),
-                (true, false) => out.push(cross(p, q)),
-                (false, true) => {
-                    out.push(cross(p, q));
-                    out.push(q);
-                }
-                (false, false) => {}
-            }
-        }
-        if out.is_empty() {
-            break;
-        }
-    }
-    out
-}
-
 impl Mapper for EmbeddingGridMap {
     fn name(&self) -> &'static str {
         "imprint_grid"
@@ -560,7 +450,7 @@ impl Mapper for EmbeddingGridMap {
                     let (s, co) = geo.pose.yaw.sin_cos();
                     let (dx, dy) = (cx - geo.pose.x, cy - geo.pose.y);
                     let phi = (-dx * s + dy * co).atan2(dx * co + dy * s);
-                    let w = crate::value::cone_confidence(phi, hfov, 0.25).max(0.25);
+                    let w = cone_confidence(phi, hfov, 0.25).max(0.25);
                     self.write(c, e, w);
                     stats.cells_written += 1;
                 }
@@ -624,8 +514,8 @@ impl Mapper for EmbeddingGridMap {
         canvas.paint(|c| {
             let e = self.cells.get(&c)?;
             Some(match by_cell.get(&c) {
-                Some(s) => crate::viz::heat((s - lo) / (hi - lo).max(1e-6)),
-                None => crate::viz::heat((e.writes as f32 / 10.0).min(1.0)),
+                Some(s) => modnav_core::draw::heat((s - lo) / (hi - lo).max(1e-6)),
+                None => modnav_core::draw::heat((e.writes as f32 / 10.0).min(1.0)),
             })
         });
         for (rank, (_, xy, _)) in self.top_k(3).iter().enumerate() {

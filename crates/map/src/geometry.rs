@@ -1,7 +1,7 @@
 //! The shared per-frame geometry step: depth back-projected once into the episodic map frame,
 //! invalid depth removed, and the per-column farthest depth; every mapper is fed from it.
 
-use crate::MapError;
+use crate::error::MapError;
 use glam::Vec3;
 use modnav_core::{DepthF32, Intrinsics};
 use serde::{Deserialize, Serialize};
@@ -118,6 +118,53 @@ impl FrameGeometry {
         let k = self.sensor.intrinsics;
         -((u as f32 + 0.5 - k.width as f32 * 0.5) / k.focal()).atan()
     }
+}
+
+/// Cone confidence at angle `phi` from the optical axis: `min + (1 − min)·cos²(π·φ/hfov)`, 0 outside ±hfov/2.
+pub fn cone_confidence(phi: f32, hfov: f32, min_confidence: f32) -> f32 {
+    if phi.abs() > hfov / 2.0 + 1e-6 {
+        return 0.0;
+    }
+    let c = (std::f32::consts::PI * phi / hfov).cos();
+    min_confidence + (1.0 - min_confidence) * c * c
+}
+
+/// Shoelace area of a simple polygon.
+pub fn polygon_area(p: &[(f32, f32)]) -> f32 {
+    let n = p.len();
+    (0..n).map(|i| p[i].0 * p[(i + 1) % n].1 - p[(i + 1) % n].0 * p[i].1).sum::<f32>().abs() * 0.5
+}
+
+/// Sutherland–Hodgman clip of polygon `subject` by the convex counter-clockwise polygon `clipper`.
+pub fn clip(subject: &[(f32, f32)], clipper: &[(f32, f32)]) -> Vec<(f32, f32)> {
+    let mut out = subject.to_vec();
+    for i in 0..clipper.len() {
+        let (a, b) = (clipper[i], clipper[(i + 1) % clipper.len()]);
+        let inside = |p: (f32, f32)| (b.0 - a.0) * (p.1 - a.1) - (b.1 - a.1) * (p.0 - a.0) >= 0.0;
+        let cross = |p: (f32, f32), q: (f32, f32)| {
+            let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+            let (ex, ey) = (b.0 - a.0, b.1 - a.1);
+            let t = ((a.0 - p.0) * ey - (a.1 - p.1) * ex) / (dx * ey - dy * ex);
+            (p.0 + t * dx, p.1 + t * dy)
+        };
+        let input = std::mem::take(&mut out);
+        for j in 0..input.len() {
+            let (p, q) = (input[j], input[(j + 1) % input.len()]);
+            match (inside(p), inside(q)) {
+                (true, true) => out.push(q),
+                (true, false) => out.push(cross(p, q)),
+                (false, true) => {
+                    out.push(cross(p, q));
+                    out.push(q);
+                }
+                (false, false) => {}
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    out
 }
 
 #[cfg(test)]

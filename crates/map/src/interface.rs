@@ -1,24 +1,12 @@
 //! ModNav's mapper interface: construct from a config, `update_map(rgb, depth, pose)`, `get_map`,
 //! `reset`, `visualize_map`, plus capability traits for frontiers, scoring and queries.
 
+use crate::error::MapError;
 use crate::geometry::{CameraPose, FrameGeometry, SensorSpec};
 use crate::grid::{BitGrid, Cell, F32Grid, GridSpec};
+use crate::query::Query;
 use modnav_core::{DepthF32, Image, Rgb8};
 use serde::Serialize;
-
-/// Why an update or query failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum MapError {
-    /// An input has the wrong shape or non-finite values.
-    #[error("bad mapper input: {0}")]
-    Shape(String),
-    /// The payload does not fit this mapper.
-    #[error("payload: {0}")]
-    Payload(String),
-    /// A query is missing or malformed.
-    #[error("query: {0}")]
-    Query(String),
-}
 
 /// Optional per-frame data that some mappers consume.
 #[derive(Debug, Clone, Copy)]
@@ -157,5 +145,5 @@ pub trait GoalScorer {
 /// Maps that take a query (text and/or image embeddings).
 pub trait Queryable {
     /// Sets the query used by [`GoalScorer`].
-    fn set_query(&mut self, query: crate::embedding::Query) -> Result<(), MapError>;
+    fn set_query(&mut self, query: Query) -> Result<(), MapError>;
 }

@@ -9,10 +9,11 @@
 //! the cone. Both quirks are available behind [`Fidelity`] switches, off by default and reported
 //! by [`Mapper::metadata`].
 
+use crate::error::MapError;
 use crate::frontier;
 use crate::geometry::{FrameGeometry, SensorSpec};
 use crate::grid::{BitGrid, Cell, Centring, GridSpec};
-use crate::interface::{Frontier, FrontierSource, LayerView, MapError, MapLayers, Mapper, Payload, UpdateStats};
+use crate::interface::{Frontier, FrontierSource, LayerView, MapLayers, Mapper, Payload, UpdateStats};
 use crate::raster;
 use modnav_core::Rgb8;
 use serde::{Deserialize, Serialize};

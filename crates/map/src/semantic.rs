@@ -7,9 +7,10 @@
 //! [`SemanticMap::update_relative`]); absolute poses work through [`Mapper::update_map`].
 //! Depth enters in metres: SemExp's de-normalisation error (50 + 500·dₙ cm) is not reproduced.
 
+use crate::error::MapError;
 use crate::geometry::{CameraPose, FrameGeometry, SensorSpec};
 use crate::grid::{BitGrid, Cell, Centring, F32Grid, GridSpec};
-use crate::interface::{LayerView, MapError, MapLayers, Mapper, Payload, UpdateStats};
+use crate::interface::{LayerView, MapLayers, Mapper, Payload, UpdateStats};
 use modnav_core::{pose::wrap_angle, DepthF32, Rgb8};
 use serde::{Deserialize, Serialize};
 
@@ -212,7 +213,7 @@ impl Mapper for SemanticMap {
         canvas.paint(|c| {
             let i = spec.index(c);
             if let Some(k) = (0..self.cfg.num_categories).find(|k| self.channels[4 + k].data[i] > 0.0) {
-                return Some(crate::viz::palette(k));
+                return Some(modnav_core::draw::palette(k));
             }
             if self.channels[0].data[i] > 0.0 {
                 Some([40, 40, 40])

@@ -7,9 +7,10 @@
 //! depth of the image column looking towards it (VLFM's per-column max; here the column is found
 //! with the pinhole model, where VLFM spaces column angles linearly — a documented deviation).
 
-use crate::geometry::{FrameGeometry, SensorSpec};
+use crate::error::MapError;
+use crate::geometry::{cone_confidence, FrameGeometry, SensorSpec};
 use crate::grid::{BitGrid, Cell, Centring, F32Grid, GridSpec};
-use crate::interface::{GoalScorer, LayerView, MapError, MapLayers, Mapper, Payload, UpdateStats};
+use crate::interface::{GoalScorer, LayerView, MapLayers, Mapper, Payload, UpdateStats};
 use crate::raster;
 use modnav_core::Rgb8;
 use serde::{Deserialize, Serialize};
@@ -54,15 +55,6 @@ impl ValueMapConfig {
             fusion: Fusion::WeightedMean,
         }
     }
-}
-
-/// Cone confidence at angle `phi` from the optical axis: `min + (1 − min)·cos²(π·φ/hfov)`, 0 outside ±hfov/2.
-pub fn cone_confidence(phi: f32, hfov: f32, min_confidence: f32) -> f32 {
-    if phi.abs() > hfov / 2.0 + 1e-6 {
-        return 0.0;
-    }
-    let c = (std::f32::consts::PI * phi / hfov).cos();
-    min_confidence + (1.0 - min_confidence) * c * c
 }
 
 /// Fuses one cell: returns the new (value, confidence).
@@ -224,7 +216,8 @@ impl Mapper for ValueMap {
             .fold((f32::MAX, f32::MIN), |(a, b), (v, _)| (a.min(*v), b.max(*v)));
         let span = (hi - lo).max(1e-6);
         canvas.paint(|c| {
-            (self.seen.get(c) == Some(true)).then(|| crate::viz::heat((self.value.get(c).unwrap_or(0.0) - lo) / span))
+            (self.seen.get(c) == Some(true))
+                .then(|| modnav_core::draw::heat((self.value.get(c).unwrap_or(0.0) - lo) / span))
         });
         canvas.path(&self.trajectory, [255, 255, 255]);
         canvas.finish()

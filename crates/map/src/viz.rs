@@ -1,5 +1,5 @@
 //! Top-down pictures of maps: x (forward) up, y (left) to the left, cropped to where the map has
-//! data (plus 1 m), and PNG encoding.
+//! data (plus 1 m). Colours and PNG encoding are `modnav_core`'s (`draw::heat`, `draw::palette`, `encode_png`).
 
 use crate::grid::{BitGrid, Cell, GridSpec};
 use modnav_core::Rgb8;
@@ -111,43 +111,4 @@ impl Canvas {
     pub fn finish(self) -> Rgb8 {
         self.img
     }
-}
-
-/// A perceptual-ish heat colour for `t ∈ [0, 1]` (dark blue → cyan → yellow → red).
-pub fn heat(t: f32) -> [u8; 3] {
-    let t = t.clamp(0.0, 1.0);
-    let stops = [[20.0, 30.0, 110.0], [30.0, 170.0, 200.0], [240.0, 220.0, 60.0], [200.0, 30.0, 30.0]];
-    let s = t * 3.0;
-    let i = (s.floor() as usize).min(2);
-    let f = s - i as f32;
-    [0, 1, 2].map(|k| (stops[i][k] + (stops[i + 1][k] - stops[i][k]) * f) as u8)
-}
-
-/// A distinct colour for class or id `i`.
-pub fn palette(i: usize) -> [u8; 3] {
-    const P: [[u8; 3]; 12] = [
-        [230, 25, 75],
-        [60, 180, 75],
-        [255, 225, 25],
-        [0, 130, 200],
-        [245, 130, 48],
-        [145, 30, 180],
-        [70, 240, 240],
-        [240, 50, 230],
-        [210, 245, 60],
-        [250, 190, 212],
-        [0, 128, 128],
-        [170, 110, 40],
-    ];
-    P[i % P.len()]
-}
-
-/// Encodes an RGB image as PNG.
-pub fn encode_png(img: &Rgb8) -> Vec<u8> {
-    let mut out = Vec::new();
-    let raw: Vec<u8> = img.data.iter().flat_map(|p| *p).collect();
-    let enc = image::codecs::png::PngEncoder::new(&mut out);
-    image::ImageEncoder::write_image(enc, &raw, img.width, img.height, image::ExtendedColorType::Rgb8)
-        .expect("png of an in-memory image");
-    out
 }

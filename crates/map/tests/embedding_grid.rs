@@ -4,11 +4,12 @@
 mod common;
 
 use common::*;
-use modnav_map::embedding::{harmonic, PlaceScore, QueryMode};
+use modnav_map::query::harmonic;
 use modnav_map::{
     CameraPose, Cell, EmbeddingGridConfig, EmbeddingGridMap, GoalScorer, Mapper, Payload, Query, Queryable, Reduction,
     UpdateRule,
 };
+use modnav_map::{PlaceScore, QueryMode};
 use std::collections::BTreeSet;
 
 fn cell(x: i32, y: i32) -> Cell {

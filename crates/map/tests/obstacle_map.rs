@@ -171,6 +171,6 @@ fn out_of_map_points_are_counted_not_wrapped() {
     let st = m.update_map(&rgb(&s), &d, &modnav_map::CameraPose::level(0.0, 0.0, CAM_H, 0.0), &Payload::None).unwrap();
     assert!(st.dropped_outside > 0);
     assert_eq!(m.obstacles().count(), 0);
-    let png = modnav_map::viz::encode_png(&m.visualize_map());
+    let png = modnav_core::encode_png(&m.visualize_map());
     assert!(png.starts_with(b"\x89PNG"));
 }

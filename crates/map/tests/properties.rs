@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use modnav_map::embedding::cosine;
+use modnav_core::cosine;
 use modnav_map::{
     CameraPose, Cell, FrontierSource, Mapper, ObstacleMap, ObstacleMapConfig, Payload, SemanticMap, SemanticMapConfig,
 };

@@ -3,7 +3,8 @@
 mod common;
 
 use common::*;
-use modnav_map::value::{cone_confidence, fuse, Fusion};
+use modnav_map::geometry::cone_confidence;
+use modnav_map::value::{fuse, Fusion};
 use modnav_map::{CameraPose, GoalScorer, Mapper, Payload, ValueMap, ValueMapConfig};
 
 #[test]

@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use modnav_core::Rgb8;
-use modnav_map::embedding::QueryMode;
+
 use modnav_map::*;
 use std::f32::consts::PI;
 
@@ -14,7 +14,7 @@ fn has(img: &Rgb8, rgb: [u8; 3]) -> usize {
 
 fn save(name: &str, img: &Rgb8) {
     if let Ok(dir) = std::env::var("MODNAV_VIZ_DIR") {
-        std::fs::write(format!("{dir}/{name}.png"), viz::encode_png(img)).unwrap();
+        std::fs::write(format!("{dir}/{name}.png"), modnav_core::encode_png(img)).unwrap();
     }
 }
 
@@ -65,11 +65,11 @@ fn pictures_show_each_layer_in_the_right_place() {
     // The class-2 box lights palette colour 1 in the semantic picture, left of centre (y > 0 is left).
     let sref = &si;
     let cols: Vec<u32> = (0..si.height)
-        .flat_map(|y| (0..sref.width).filter(move |x| sref.get(*x, y) == Some(&viz::palette(1))))
+        .flat_map(|y| (0..sref.width).filter(move |x| sref.get(*x, y) == Some(&modnav_core::draw::palette(1))))
         .collect();
     assert!(!cols.is_empty());
     assert!(cols.iter().all(|x| *x < si.width / 2), "the box at y ≈ +1.1 m is drawn on the left");
     // The value map uses the heat ramp; the IMPRINT picture marks its top-3 cells in white.
-    assert!(vi.data.iter().any(|p| *p == viz::heat(1.0)));
+    assert!(vi.data.iter().any(|p| *p == modnav_core::draw::heat(1.0)));
     assert!(has(&gi, [255, 255, 255]) > 0);
 }

@@ -1,4 +1,4 @@
-//! Saving, loading and caching navmeshes, exporting the surface for viewers, and top-down pictures.
+//! Saving, loading and caching navmeshes, and the navigable surface as triangles (for exporters).
 //!
 //! File format (little-endian): `b"MNAV"`, version `u32` (1), cache key `u64`, settings JSON
 //! (`u32` length + bytes), origin `2×f32`, `nx`, `nz`, node count `u32`s, then per node
@@ -8,24 +8,23 @@
 use crate::navmesh::{NavMesh, Node, NONE};
 use crate::settings::NavSettings;
 use glam::Vec3;
-use modnav_scene::Scene;
+use modnav_core::TriangleSoup;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 4] = b"MNAV";
 const VERSION: u32 = 1;
 
-/// The cache key of a scene's navmesh: its navmesh triangles and the settings.
-pub fn cache_key(scene: &Scene, settings: &NavSettings) -> u64 {
-    let (v, t) = crate::navmesh::scene_triangles(scene, settings.include_static_objects);
+/// The cache key of a navmesh: the triangles it is built from and the settings.
+pub fn cache_key(soup: &TriangleSoup, settings: &NavSettings) -> u64 {
     // One FNV-1a stream over the settings' hash, the vertices and the indices.
     let mut h = modnav_core::Fnv1a::default();
     h.write(&settings.hash().to_le_bytes());
-    for p in &v {
+    for p in &soup.positions {
         h.write(&p.x.to_le_bytes());
         h.write(&p.y.to_le_bytes());
         h.write(&p.z.to_le_bytes());
     }
-    for tri in &t {
+    for tri in &soup.triangles {
         for i in tri {
             h.write(&i.to_le_bytes());
         }
@@ -142,10 +141,14 @@ pub fn from_bytes(b: &[u8], file: &Path) -> Result<(NavMesh, u64), modnav_core::
     Ok((NavMesh { settings, origin, nx, nz, nodes, links, col_start, island, island_sizes }, key))
 }
 
-/// Loads the cached navmesh of `scene` from `dir`, or builds and caches it. Returns the navmesh and
-/// whether it came from the cache.
-pub fn load_or_build(scene: &Scene, settings: &NavSettings, dir: &Path) -> Result<(NavMesh, bool), crate::NavError> {
-    let key = cache_key(scene, settings);
+/// Loads the cached navmesh of `soup` (e.g. `Scene::collision_triangles`) from `dir`, or builds
+/// and caches it. Returns the navmesh and whether it came from the cache.
+pub fn load_or_build(
+    soup: &TriangleSoup,
+    settings: &NavSettings,
+    dir: &Path,
+) -> Result<(NavMesh, bool), crate::NavError> {
+    let key = cache_key(soup, settings);
     let path = dir.join(format!("{key:016x}.mnav"));
     if let Ok(bytes) = std::fs::read(&path) {
         match from_bytes(&bytes, &path) {
@@ -154,115 +157,25 @@ pub fn load_or_build(scene: &Scene, settings: &NavSettings, dir: &Path) -> Resul
             Err(e) => tracing::warn!("{e}; rebuilding"),
         }
     }
-    let nm = NavMesh::build(scene, settings)?;
-    if let Err(e) = modnav_scene::error::write_atomic(&path, &to_bytes(&nm, key)) {
+    let nm = NavMesh::build(soup, settings)?;
+    if let Err(e) = modnav_core::write_atomic(&path, &to_bytes(&nm, key)) {
         tracing::warn!("navmesh cache not written: {e}");
     }
     Ok((nm, false))
 }
 
-/// The default cache folder: `$MODNAV_CACHE/navmesh`, else `$XDG_CACHE_HOME/modnav/navmesh`, else `~/.cache/modnav/navmesh`.
+/// The default cache folder: [`modnav_core::fs::cache_dir`]`("navmesh")`.
 pub fn default_cache_dir() -> PathBuf {
-    if let Ok(d) = std::env::var("MODNAV_CACHE") {
-        return PathBuf::from(d).join("navmesh");
-    }
-    let base = std::env::var("XDG_CACHE_HOME")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into())).join(".cache"));
-    base.join("modnav").join("navmesh")
+    modnav_core::fs::cache_dir("navmesh")
 }
 
-/// The navigable surface as a mesh: one quad per cell at its floor height (y up, CCW from above).
-pub fn surface_mesh(nm: &NavMesh) -> modnav_scene::synth::geometry::MeshBuilder {
-    let mut m = modnav_scene::synth::geometry::MeshBuilder::default();
+/// The navigable surface as triangles: one quad per cell at its floor height (y up, CCW from above).
+pub fn surface(nm: &NavMesh) -> TriangleSoup {
+    let mut m = TriangleSoup::default();
     let cs = nm.settings.cell_size;
     for i in 0..nm.nodes.len() as u32 {
         let c = nm.node_point(i) - Vec3::new(cs / 2.0, 0.0, cs / 2.0);
-        m.quad(c, Vec3::new(0.0, 0.0, cs), Vec3::new(cs, 0.0, 0.0), 1);
+        m.quad(c, Vec3::new(0.0, 0.0, cs), Vec3::new(cs, 0.0, 0.0));
     }
     m
-}
-
-/// Writes the surface as Wavefront OBJ text.
-pub fn surface_obj(nm: &NavMesh) -> String {
-    let m = surface_mesh(nm);
-    let mut s = String::from("# modnav navigable surface\no navmesh\n");
-    for p in &m.positions {
-        s.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
-    }
-    for t in m.indices.chunks(3) {
-        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
-    }
-    s
-}
-
-/// Writes the surface as a GLB (islands not distinguished).
-pub fn surface_glb(nm: &NavMesh) -> Vec<u8> {
-    let mat = modnav_scene::synth::glb_writer::GlbMaterial {
-        name: "navmesh".into(),
-        base_color: [0.2, 0.6, 0.9, 1.0],
-        texture_png: None,
-    };
-    modnav_scene::synth::glb_writer::write_glb("navmesh", &[(surface_mesh(nm), 0)], &[mat])
-}
-
-/// A top-down RGB picture (x to the right, z down, `px_per_m` pixels per metre): islands in
-/// distinct colours, scene geometry without navigable floor in grey, a 1 m scale bar bottom-left.
-pub fn top_down(nm: &NavMesh, scene: Option<&Scene>, px_per_m: f32) -> image::RgbImage {
-    let cs = nm.settings.cell_size;
-    let (w, h) = ((nm.nx as f32 * cs * px_per_m).ceil() as u32 + 1, (nm.nz as f32 * cs * px_per_m).ceil() as u32 + 24);
-    let mut img = image::RgbImage::from_pixel(w.max(64), h.max(64), image::Rgb([255, 255, 255]));
-    let to_px = |x: f32, z: f32| (((x - nm.origin.0) * px_per_m) as i64, ((z - nm.origin.1) * px_per_m) as i64);
-    if let Some(scene) = scene {
-        for m in &scene.meshes {
-            for t in &m.triangles {
-                let c = (m.positions[t[0] as usize] + m.positions[t[1] as usize] + m.positions[t[2] as usize]) / 3.0;
-                let (px, pz) = to_px(c.x, c.z);
-                if px >= 0 && pz >= 0 && (px as u32) < img.width() && (pz as u32) < img.height() {
-                    img.put_pixel(px as u32, pz as u32, image::Rgb([150, 150, 150]));
-                }
-            }
-        }
-    }
-    const PAL: [[u8; 3]; 8] = [
-        [60, 140, 220],
-        [230, 120, 40],
-        [60, 170, 80],
-        [200, 60, 160],
-        [220, 190, 40],
-        [120, 90, 200],
-        [40, 180, 180],
-        [170, 80, 60],
-    ];
-    let span = (cs * px_per_m).ceil().max(1.0) as i64;
-    for (i, n) in nm.nodes.iter().enumerate() {
-        let (x0, z0) = to_px(nm.origin.0 + n.x as f32 * cs, nm.origin.1 + n.z as f32 * cs);
-        let col = PAL[nm.island[i] as usize % PAL.len()];
-        for dz in 0..span {
-            for dx in 0..span {
-                let (px, pz) = (x0 + dx, z0 + dz);
-                if px >= 0 && pz >= 0 && (px as u32) < img.width() && (pz as u32) < img.height() {
-                    img.put_pixel(px as u32, pz as u32, image::Rgb(col));
-                }
-            }
-        }
-    }
-    // Scale bar: 1 m, with end ticks.
-    let (bx, by) = (8i64, img.height() as i64 - 10);
-    let len = px_per_m as i64;
-    for x in bx..=bx + len {
-        for y in by - 1..=by + 1 {
-            if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
-                img.put_pixel(x as u32, y as u32, image::Rgb([0, 0, 0]));
-            }
-        }
-    }
-    for x in [bx, bx + len] {
-        for y in by - 5..=by + 5 {
-            if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
-                img.put_pixel(x as u32, y as u32, image::Rgb([0, 0, 0]));
-            }
-        }
-    }
-    img
 }

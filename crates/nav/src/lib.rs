@@ -1,4 +1,5 @@
-//! The navigable surface of a scene, built with parry3d from the scene's triangles, and the
+//! The navigable surface of a scene, built with parry3d from its triangles (a [`TriangleSoup`]:
+//! `Scene::collision_triangles` in `modnav_scene`; this crate never sees a scene), and the
 //! queries every ObjectNav metric needs: snapping, navigability, islands, seeded random points,
 //! any-angle geodesic distances and paths (point to point and to many goals), and `try_step`.
 //!
@@ -7,10 +8,14 @@
 //!   links, erosion by the agent radius, small pieces dropped, islands ([`navmesh`]).
 //! * [`Navigator`] — a navmesh with its corner visibility graph: [`Navigator::geodesic_distance`],
 //!   [`Navigator::geodesic_distance_to_any`], [`Navigator::find_path`] ([`query`]).
+//! * [`io`] — the navmesh file format and cache ([`io::load_or_build`]), the surface as triangles.
+//! * [`picture`] — top-down pictures (islands, geometry, scale bar).
 
+pub mod bench;
 pub mod heightfield;
 pub mod io;
 pub mod navmesh;
+pub mod picture;
 pub mod query;
 pub mod settings;
 
@@ -19,6 +24,7 @@ pub use query::{CornerGraph, Path};
 pub use settings::NavSettings;
 
 use glam::Vec3;
+pub use modnav_core::TriangleSoup;
 
 /// Why a navmesh could not be built or queried.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -6,7 +6,7 @@ use crate::heightfield::{Heightfield, Span};
 use crate::settings::NavSettings;
 use crate::NavError;
 use glam::Vec3;
-use modnav_scene::{MotionType, Owner, Scene};
+use modnav_core::TriangleSoup;
 use parry3d::shape::TriMesh;
 use serde::{Deserialize, Serialize};
 use std::collections::BinaryHeap;
@@ -52,46 +52,19 @@ pub struct NavMesh {
     pub island_sizes: Vec<u32>,
 }
 
-/// The triangles the navmesh is built from: the stage, plus STATIC objects when asked.
-pub fn scene_triangles(scene: &Scene, include_static_objects: bool) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let mut v = Vec::new();
-    let mut t = Vec::new();
-    for (mesh, owner) in scene.meshes.iter().zip(&scene.owners) {
-        let keep = match owner {
-            Owner::Stage => true,
-            Owner::Object(i) => include_static_objects && scene.objects[*i].motion_type == MotionType::Static,
-        };
-        if !keep {
-            continue;
-        }
-        let base = v.len() as u32;
-        v.extend_from_slice(&mesh.positions);
-        t.extend(mesh.triangles.iter().map(|tri| tri.map(|i| i + base)));
-    }
-    (v, t)
-}
-
 impl NavMesh {
-    /// Builds the navmesh of `scene` with `settings`.
-    pub fn build(scene: &Scene, settings: &NavSettings) -> Result<Self, NavError> {
-        let (v, t) = scene_triangles(scene, settings.include_static_objects);
-        Self::from_triangles(v, t, settings).map_err(|e| match e {
-            NavError::NoSurface(msg) => NavError::NoSurface(format!("{}: {msg}", scene.source.display())),
-            other => other,
-        })
+    /// Builds the navmesh of a triangle soup (e.g. `Scene::collision_triangles`) with `settings`.
+    pub fn build(soup: &TriangleSoup, settings: &NavSettings) -> Result<Self, NavError> {
+        Self::from_triangles(&soup.positions, &soup.triangles, settings)
     }
 
     /// Builds the navmesh of raw triangles (counter-clockwise seen from the walkable side).
-    pub fn from_triangles(
-        vertices: Vec<Vec3>,
-        triangles: Vec<[u32; 3]>,
-        settings: &NavSettings,
-    ) -> Result<Self, NavError> {
+    pub fn from_triangles(vertices: &[Vec3], triangles: &[[u32; 3]], settings: &NavSettings) -> Result<Self, NavError> {
         settings.validate().map_err(|e| NavError::Settings(e.to_string()))?;
         let cos_slope = settings.agent_max_slope.to_radians().cos();
         let mut tris = Vec::with_capacity(triangles.len());
         let mut walkable = Vec::with_capacity(triangles.len());
-        for t in triangles {
+        for &t in triangles {
             if t.iter().any(|&i| i as usize >= vertices.len()) {
                 continue;
             }
@@ -110,7 +83,8 @@ impl NavMesh {
         if tris.is_empty() {
             return Err(NavError::NoSurface("no usable triangles".into()));
         }
-        let mesh = TriMesh::new(vertices, tris).map_err(|e| NavError::NoSurface(format!("triangle mesh: {e:?}")))?;
+        let mesh =
+            TriMesh::new(vertices.to_vec(), tris).map_err(|e| NavError::NoSurface(format!("triangle mesh: {e:?}")))?;
         let hf = Heightfield::build(&mesh, &walkable, settings.cell_size, settings.agent_max_climb);
         let nm = Self::from_heightfield(&hf, settings);
         if nm.nodes.is_empty() {

@@ -167,8 +167,7 @@ mod tests {
 
     #[test]
     fn habitat_fixture_json_reads_every_field() {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/fixtures/habitat-sim/test_navmeshsettings.json");
+        let p = modnav_testkit::fixture("habitat-sim/test_navmeshsettings.json");
         let s = NavSettings::from_json(&std::fs::read(&p).unwrap(), &p).unwrap();
         assert_eq!((s.cell_size, s.cell_height, s.agent_height, s.agent_radius), (0.0123, 0.234, 1.2345, 0.123));
         assert_eq!(

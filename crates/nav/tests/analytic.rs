@@ -24,7 +24,7 @@ impl World {
     }
     fn nav(&self, s: &NavSettings) -> Navigator {
         let tris: Vec<[u32; 3]> = self.0.indices.chunks(3).map(|t| [t[0], t[1], t[2]]).collect();
-        Navigator::new(NavMesh::from_triangles(self.0.positions.clone(), tris, s).unwrap())
+        Navigator::new(NavMesh::from_triangles(&self.0.positions, &tris, s).unwrap())
     }
 }
 
@@ -224,15 +224,15 @@ fn table_top_too_low_to_stand_under_is_not_navigable_and_snap_semantics() {
 #[test]
 fn degenerate_and_empty_inputs_are_errors_not_panics() {
     let s = settings();
-    let e = NavMesh::from_triangles(vec![Vec3::ZERO; 3], vec![[0, 1, 2]], &s).unwrap_err();
+    let e = NavMesh::from_triangles(&[Vec3::ZERO; 3], &[[0, 1, 2]], &s).unwrap_err();
     assert!(e.to_string().contains("no usable triangles"));
     // A vertical wall alone: no floor.
     let wall = World::new().aabox([0.0, 0.0, 0.0], [0.1, 2.0, 3.0]);
     let tris: Vec<[u32; 3]> = wall.0.indices.chunks(3).map(|t| [t[0], t[1], t[2]]).collect();
-    let e = NavMesh::from_triangles(wall.0.positions.clone(), tris, &s).unwrap_err();
+    let e = NavMesh::from_triangles(&wall.0.positions, &tris, &s).unwrap_err();
     assert!(e.to_string().contains("no navigable point") && e.to_string().contains("0.18"), "{e}");
     let bad = NavSettings { cell_size: -1.0, ..s };
-    assert!(NavMesh::from_triangles(vec![], vec![], &bad).is_err());
+    assert!(NavMesh::from_triangles(&[], &[], &bad).is_err());
 }
 
 #[test]

@@ -10,7 +10,7 @@ fn apartment(seed: u64, floors: u32) -> (modnav_scene::Scene, Navigator) {
     let dir = tempfile::tempdir().unwrap();
     let r = generate(&GenOptions { seed, rooms: 4, floors, detail: 1 }, dir.path()).unwrap();
     let scene = modnav_scene::load_scene(&r.scene_instance, None).unwrap();
-    let nav = Navigator::new(NavMesh::build(&scene, &NavSettings::objectnav()).unwrap());
+    let nav = Navigator::new(NavMesh::build(&scene.collision_triangles(true), &NavSettings::objectnav()).unwrap());
     (scene, nav)
 }
 

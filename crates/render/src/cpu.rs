@@ -11,7 +11,7 @@
 //! triangles sharing an edge get exactly opposite values and a pixel centre on the edge is drawn by
 //! both (the nearer wins); no pixel falls between them.
 
-use crate::gpu::outside_frustum;
+use crate::gpu::cull::outside_frustum;
 use glam::{Mat4, Vec3};
 use modnav_core::{DepthF32, Intrinsics, Pose, SemanticU32};
 use modnav_scene::{Owner, Scene};

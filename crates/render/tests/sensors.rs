@@ -2,19 +2,12 @@
 
 use glam::{Quat, Vec2, Vec3};
 use modnav_core::{DepthF32, Intrinsics, Pose, SemanticU32};
-use modnav_render::{Backend, CpuRasterizer, RaycastSensor, Renderer};
+use modnav_render::{CpuRasterizer, RaycastSensor, Renderer};
 use modnav_scene::synth::geometry::MeshBuilder;
 use modnav_scene::{Aabb, Material, Mesh, MotionType, ObjectInstance, Owner, Scene, Texture};
 
 fn renderer() -> Option<Renderer> {
-    match Renderer::new(Backend::from_env()) {
-        Ok(r) => Some(r),
-        Err(e) if std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() != Ok("1") => {
-            eprintln!("skipping: {e}");
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
+    modnav_testkit::available("a wgpu adapter", Renderer::from_env())
 }
 
 fn mesh_of(b: &MeshBuilder, material: usize) -> Mesh {

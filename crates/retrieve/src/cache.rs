@@ -2,9 +2,9 @@
 //! URLs and hashes) and `images/<sha256>.<ext>` (content-addressed). Every file is written to a
 //! temporary sibling and renamed, so the cache never holds a partial file under its final name.
 
-use crate::{decode, Fetched, Result, RetrieveError, Retrieved};
+use crate::{decode, Fetched, Result, Retrieved};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// One cached image.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,12 +51,9 @@ impl Cache {
         Self { root: root.into() }
     }
 
-    /// The default folder: `$MODNAV_CACHE/retrieval`, else `~/.cache/modnav/retrieval`.
+    /// The default folder: [`modnav_core::fs::cache_dir`]`("retrieval")`.
     pub fn default_root() -> PathBuf {
-        if let Ok(d) = std::env::var("MODNAV_CACHE") {
-            return PathBuf::from(d).join("retrieval");
-        }
-        PathBuf::from(std::env::var("HOME").unwrap_or_else(|_| ".".into())).join(".cache/modnav/retrieval")
+        modnav_core::fs::cache_dir("retrieval")
     }
 
     fn manifest_path(&self, source: &str, query: &str) -> PathBuf {
@@ -68,14 +65,6 @@ impl Cache {
         self.root.join("queries").join(format!("{slug}-{:016x}.json", fnv(&format!("{source}\u{0}{query}"))))
     }
 
-    /// Writes `bytes` atomically (the scene crate's temporary-and-rename writer).
-    pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-        modnav_scene::error::write_atomic(path, bytes).map_err(|e| match e {
-            modnav_scene::SceneError::Io { path, source } => RetrieveError::Io { path, source },
-            other => RetrieveError::Io { path: path.to_path_buf(), source: std::io::Error::other(other.to_string()) },
-        })
-    }
-
     /// Stores an image's bytes; returns its entry.
     pub fn put_image(&self, url: &str, bytes: &[u8]) -> Result<Entry> {
         let sha = crate::sha256_hex(bytes);
@@ -83,7 +72,7 @@ impl Cache {
         let file = format!("{sha}.{ext}");
         let path = self.root.join("images").join(&file);
         if !path.is_file() {
-            Self::write_atomic(&path, bytes)?;
+            modnav_core::write_atomic(&path, bytes)?;
         }
         Ok(Entry { url: url.into(), sha256: sha, file })
     }
@@ -92,7 +81,7 @@ impl Cache {
     pub fn put_manifest(&self, m: &Manifest) -> Result<()> {
         let mut bytes = serde_json::to_vec_pretty(m).expect("manifest serialises");
         bytes.push(b'\n');
-        Self::write_atomic(&self.manifest_path(&m.source, &m.query), &bytes)
+        Ok(modnav_core::write_atomic(&self.manifest_path(&m.source, &m.query), &bytes)?)
     }
 
     /// The cached manifest of `query` from `source`, if any.

@@ -25,7 +25,7 @@ pub struct CatalogSource {
 impl CatalogSource {
     /// A catalogue over `scene`, rendering `size`² images with a renderer on `MODNAV_BACKEND`.
     pub fn new(scene: Arc<Scene>, size: u32, seed: u64) -> Result<Self> {
-        let r = Renderer::new(modnav_render::Backend::from_env())
+        let r = Renderer::from_env()
             .map_err(|e| RetrieveError::Search { query: String::new(), reason: format!("catalogue renderer: {e}") })?;
         Ok(Self { scene, size, seed, renderer: Mutex::new(r) })
     }

@@ -9,7 +9,9 @@
 //! * [`cache::Cache`] — query manifests and images by SHA-256, written atomically; offline mode.
 //! * [`folder::FolderSource`] — `DIR/<query>/*.{jpg,png}`.
 //! * [`catalog::CatalogSource`] — renders the target object alone from random views.
+//! * [`bench`] — reading a query's images back from the cache (`modnav bench embed`).
 
+pub mod bench;
 pub mod cache;
 pub mod catalog;
 pub mod folder;
@@ -79,6 +81,12 @@ pub enum RetrieveError {
         /// The cause.
         source: std::io::Error,
     },
+}
+
+impl From<modnav_core::FileError> for RetrieveError {
+    fn from(e: modnav_core::FileError) -> Self {
+        RetrieveError::Io { path: e.path, source: e.source }
+    }
 }
 
 /// Result alias.

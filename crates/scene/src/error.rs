@@ -22,31 +22,16 @@ pub enum SceneError {
     Tool(String),
 }
 
+impl From<modnav_core::FileError> for SceneError {
+    fn from(e: modnav_core::FileError) -> Self {
+        SceneError::Io { path: e.path, source: e.source }
+    }
+}
+
 /// Result alias for the scene crate.
 pub type Result<T, E = SceneError> = std::result::Result<T, E>;
 
 /// Reads a whole file, naming it in the error.
 pub fn read_file(path: &std::path::Path) -> Result<Vec<u8>> {
     std::fs::read(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })
-}
-
-/// Writes a file atomically: to a temporary sibling first, then renamed into place, so that a
-/// crash never leaves a partial file under the final name. Safe for concurrent writers.
-pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    let io = |source| SceneError::Io { path: path.to_path_buf(), source };
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    // Unique per process and thread, so concurrent writers of the same file never share a temporary.
-    let thread = format!("{:?}", std::thread::current().id()).replace(|c: char| !c.is_ascii_alphanumeric(), "");
-    let tmp = path.with_extension(format!(
-        "{}.tmp{}{thread}",
-        path.extension().and_then(|e| e.to_str()).unwrap_or(""),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
 }

@@ -219,6 +219,32 @@ impl Scene {
         self.meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&Aabb::from_points(m.positions.iter().copied())))
     }
 
+    /// The triangles a navmesh is built from (habitat-sim's rule): the stage's, plus those of
+    /// STATIC objects when `include_static_objects` (HSSD ObjectNav); DYNAMIC and KINEMATIC objects
+    /// never count. Meshes in scene order, vertices in their order.
+    pub fn collision_triangles(&self, include_static_objects: bool) -> modnav_core::TriangleSoup {
+        let mut soup = modnav_core::TriangleSoup::default();
+        for (mesh, owner) in self.meshes.iter().zip(&self.owners) {
+            let keep = match owner {
+                Owner::Stage => true,
+                Owner::Object(i) => include_static_objects && self.objects[*i].motion_type == MotionType::Static,
+            };
+            if keep {
+                soup.extend(&mesh.positions, &mesh.triangles);
+            }
+        }
+        soup
+    }
+
+    /// Every triangle of the scene (stage and all objects), e.g. for pictures.
+    pub fn triangles(&self) -> modnav_core::TriangleSoup {
+        let mut soup = modnav_core::TriangleSoup::default();
+        for mesh in &self.meshes {
+            soup.extend(&mesh.positions, &mesh.triangles);
+        }
+        soup
+    }
+
     /// Records a warning and logs it.
     pub fn warn(&mut self, msg: String) {
         tracing::warn!("{msg}");

@@ -83,7 +83,10 @@ fn output_loads_with_categories_names_and_semantics() {
 
 #[test]
 fn generated_glbs_pass_the_khronos_validator() {
-    let (Some(node), Some(_)) = (node(), tool("npm/node_modules/gltf-validator")) else { return };
+    let (Some(node), Some(_)) = (modnav_testkit::node(), modnav_testkit::tool("npm/node_modules/gltf-validator"))
+    else {
+        return;
+    };
     let (dir, _) = gen(5, 2);
     let files: Vec<String> = glob::glob(&format!("{}/**/*.glb", dir.path().display()))
         .unwrap()

@@ -33,7 +33,7 @@ pub enum SensorBackend {
 impl SensorBackend {
     /// The wgpu renderer on the backend `MODNAV_BACKEND` selects, with `scene` uploaded.
     pub fn gpu(scene: &Scene) -> Result<Self, SimError> {
-        let r = Renderer::new(modnav_render::Backend::from_env())?;
+        let r = Renderer::from_env()?;
         let g = r.upload(scene);
         Ok(SensorBackend::Gpu(Box::new(r), Box::new(g)))
     }

@@ -7,8 +7,6 @@ use crate::metrics::{DistanceTo, Measures, MetricConfig};
 use crate::simulator::{Observation, Simulator};
 use crate::SimError;
 use glam::{Quat, Vec3};
-use modnav_core::InputError;
-use modnav_dataset::EpisodeRef;
 use serde::Serialize;
 
 /// What an episode needs from its dataset entry.
@@ -35,36 +33,6 @@ pub struct EpisodeSpec {
 }
 
 impl EpisodeSpec {
-    /// From a dataset episode; the error names the file's episode and the field.
-    pub fn from_objectnav(e: &EpisodeRef<'_>) -> Result<Self, InputError> {
-        let start_rotation = e.episode.start_rotation().map_err(|err| err.under(&format!("episode {}", e.id())))?;
-        let start_position = e.episode.start_position();
-        if !start_position.is_finite() {
-            return Err(InputError::new("", format!("episode {}.start_position", e.id()), "three finite numbers"));
-        }
-        if e.goals.is_empty() {
-            return Err(InputError::new(
-                "",
-                format!("episode {}.object_category", e.id()),
-                format!(
-                    "goals under `{}` in goals_by_category",
-                    modnav_dataset::goals_key(&e.episode.scene_id, &e.episode.object_category)
-                ),
-            ));
-        }
-        Ok(Self {
-            key: e.key(),
-            episode_id: e.id(),
-            scene_id: e.episode.scene_id.clone(),
-            category: e.episode.object_category.clone(),
-            start_position,
-            start_rotation,
-            view_points: e.view_point_positions(),
-            goal_positions: e.goals.iter().map(|g| g.position()).collect(),
-            goal_object_ids: e.goals.iter().filter_map(|g| g.object_id_int()).collect(),
-        })
-    }
-
     /// The DistanceToGoal targets for `mode`.
     pub fn targets(&self, mode: DistanceTo) -> &[Vec3] {
         match mode {

@@ -12,7 +12,7 @@ fn sim(seed: u64, floors: u32) -> Simulator {
     let dir = tempfile::tempdir().unwrap();
     let r = generate(&GenOptions { seed, rooms: 4, floors, detail: 1 }, dir.path()).unwrap();
     let scene = modnav_scene::load_scene(&r.scene_instance, None).unwrap();
-    let nav = Navigator::new(NavMesh::build(&scene, &NavSettings::objectnav()).unwrap());
+    let nav = Navigator::new(NavMesh::build(&scene.collision_triangles(true), &NavSettings::objectnav()).unwrap());
     Simulator::new(Arc::new(scene), Arc::new(nav), AgentConfig::default(), SensorBackend::None).unwrap()
 }
 
@@ -134,7 +134,8 @@ fn cpu_rasteriser_observations_match_the_ray_caster() {
     let dir = tempfile::tempdir().unwrap();
     let r = generate(&GenOptions { seed: 3, rooms: 4, floors: 1, detail: 1 }, dir.path()).unwrap();
     let scene = Arc::new(modnav_scene::load_scene(&r.scene_instance, None).unwrap());
-    let nav = Arc::new(Navigator::new(NavMesh::build(&scene, &NavSettings::objectnav()).unwrap()));
+    let nav =
+        Arc::new(Navigator::new(NavMesh::build(&scene.collision_triangles(true), &NavSettings::objectnav()).unwrap()));
     let cpu = SensorBackend::Cpu(Arc::new(modnav_render::CpuRasterizer::new(&scene)));
     let rays = SensorBackend::Raycast(Arc::new(modnav_render::RaycastSensor::new(&scene).unwrap()));
     let mut a = Simulator::new(scene.clone(), nav.clone(), AgentConfig::default(), cpu).unwrap();

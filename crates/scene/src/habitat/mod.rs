@@ -88,7 +88,7 @@ pub fn build_scene(ds: &DatasetConfig, si: &SceneInstance) -> Result<Scene> {
     let loaded: Vec<(PathBuf, Result<Asset>)> = paths
         .into_par_iter()
         .map(|p| {
-            let a = crate::load::load_asset(&p);
+            let a = crate::asset::load_asset(&p);
             (p, a)
         })
         .collect();

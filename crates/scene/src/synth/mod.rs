@@ -13,11 +13,12 @@ pub mod geometry;
 pub mod glb_writer;
 pub mod textures;
 
-use crate::error::{write_atomic, Result};
+use crate::error::Result;
 use furniture::{Kind, Template};
 use geometry::MeshBuilder;
 use glam::{Mat4, Quat, Vec3};
 use glb_writer::{write_glb, GlbMaterial};
+use modnav_core::write_atomic;
 use modnav_core::{frame::quat_to_scene_instance, InputError, Rng};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;

@@ -56,18 +56,5 @@ pub fn render(pattern: Pattern, a: [u8; 3], b: [u8; 3], size: u32, rng: &mut Rng
             px.extend_from_slice(&c);
         }
     }
-    encode_png(&px, size, size)
-}
-
-/// Encodes RGB8 pixels as PNG (deterministic: fixed compression settings).
-pub fn encode_png(rgb: &[u8], w: u32, h: u32) -> Vec<u8> {
-    let mut out = Vec::new();
-    let enc = image::codecs::png::PngEncoder::new_with_quality(
-        &mut out,
-        image::codecs::png::CompressionType::Default,
-        image::codecs::png::FilterType::Adaptive,
-    );
-    image::ImageEncoder::write_image(enc, rgb, w, h, image::ExtendedColorType::Rgb8)
-        .expect("png encode of an in-memory buffer");
-    out
+    modnav_core::image::encode_png_rgb(&px, size, size)
 }

@@ -10,34 +10,9 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
 }
 
-/// `../shared/fixtures` beside the checkout.
+/// The repository's `assets/fixtures/` (habitat-sim's test assets, habitat-challenge's val_mini).
 pub fn fixtures() -> PathBuf {
-    root().join("../shared/fixtures")
-}
-
-/// An external tool from `.tools/`; `None` (test skipped) unless MODNAV_REQUIRE_TOOLS=1, which makes it required.
-pub fn tool(rel: &str) -> Option<PathBuf> {
-    let p = root().join(".tools").join(rel);
-    if p.exists() {
-        return Some(p);
-    }
-    if std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() == Ok("1") {
-        panic!("{} is missing: run scripts/setup-deps.sh", p.display());
-    }
-    eprintln!("skipping: {} is missing (run scripts/setup-deps.sh)", p.display());
-    None
-}
-
-/// Node.js, when present (required with MODNAV_REQUIRE_TOOLS=1).
-pub fn node() -> Option<PathBuf> {
-    let ok = std::process::Command::new("node").arg("--version").output().map(|o| o.status.success()).unwrap_or(false);
-    if ok {
-        return Some(PathBuf::from("node"));
-    }
-    if std::env::var("MODNAV_REQUIRE_TOOLS").as_deref() == Ok("1") {
-        panic!("node is missing: run scripts/setup-deps.sh");
-    }
-    None
+    modnav_testkit::assets().join("fixtures")
 }
 
 /// A GLB split into its JSON and BIN chunk, read without the code under test.

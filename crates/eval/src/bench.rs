@@ -1,0 +1,173 @@
+//! `modnav bench sim`: simulator steps per second (rendering + step) and oracle episodes per minute
+//! on generated apartments at 256×256 and 640×480 with 1 and 2 workers, and the view-point /
+//! episode generation rates of the dataset builder (ray-cast and GPU line of sight).
+
+use crate::options::{RunOptions, SensorChoice};
+use crate::EvalError;
+use modnav_dataset::builder::{build, BuildOptions, Los};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One dataset-generation measurement.
+#[derive(Debug, Clone, Serialize)]
+pub struct DatasetRow {
+    /// Line-of-sight backend (`raycast` or `gpu`).
+    pub los: &'static str,
+    /// Worker threads.
+    pub workers: usize,
+    /// View-point candidates tested per second.
+    pub candidates_per_s: f64,
+    /// View points accepted.
+    pub view_points: usize,
+    /// Episodes per minute.
+    pub episodes_per_min: f64,
+    /// Wall time, seconds.
+    pub seconds: f64,
+}
+
+/// One simulator measurement.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimRow {
+    /// Sensor width.
+    pub width: u32,
+    /// Sensor height.
+    pub height: u32,
+    /// Worker threads.
+    pub workers: usize,
+    /// Simulator steps per second (all workers).
+    pub steps_per_s: f64,
+    /// Episodes per minute.
+    pub episodes_per_min: f64,
+    /// Simulator (incl. rendering), ms/step.
+    pub sim_ms_per_step: f64,
+    /// Policy, ms/step.
+    pub policy_ms_per_step: f64,
+    /// Success rate of the oracle.
+    pub success: f64,
+}
+
+/// Everything `modnav bench sim` measures.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimBench {
+    /// Dataset generation.
+    pub dataset: Vec<DatasetRow>,
+    /// Simulator steps.
+    pub sim: Vec<SimRow>,
+}
+
+/// A fresh folder under the system's temporary directory.
+fn scratch(name: &str) -> Result<PathBuf, EvalError> {
+    let d = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).map_err(|source| EvalError::Io { path: d.clone(), source })?;
+    Ok(d)
+}
+
+/// Runs the measurements on two generated apartments (seeds 41 and 42, one and two floors), with
+/// `episodes` oracle episodes per simulator measurement.
+pub fn sim(episodes: usize) -> Result<SimBench, EvalError> {
+    let dir = scratch("modnav-bench-sim")?;
+    let result = sim_in(&dir, episodes);
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+fn sim_in(dir: &Path, episodes: usize) -> Result<SimBench, EvalError> {
+    for (seed, floors) in [(41u64, 1u32), (42, 2)] {
+        modnav_scene::synth::generate(
+            &modnav_scene::synth::GenOptions { seed, rooms: 4, floors, detail: 1 },
+            &dir.join("scenes"),
+        )
+        .map_err(|source| EvalError::Scene { scene: format!("synth_{seed}"), source })?;
+    }
+    let cache = dir.join("cache");
+    let mut out = SimBench { dataset: Vec::new(), sim: Vec::new() };
+    for (los, name) in [(Los::Raycast, "raycast"), (Los::Gpu, "gpu")] {
+        for workers in [1usize, 2] {
+            let mut o = BuildOptions::new(dir.join("scenes"), dir.join(format!("ds_{name}_{workers}")));
+            o.rare = true;
+            o.los = los;
+            o.workers = workers;
+            o.cache = cache.clone();
+            let t0 = Instant::now();
+            let r = build(&o, &|_| {})?;
+            let s = t0.elapsed().as_secs_f64();
+            out.dataset.push(DatasetRow {
+                los: name,
+                workers,
+                candidates_per_s: r.candidates as f64 / s,
+                view_points: r.view_points,
+                episodes_per_min: r.episodes as f64 / s * 60.0,
+                seconds: s,
+            });
+        }
+    }
+    let ds = dir.join("ds_raycast_1/val.json.gz");
+    for (w, h) in [(256u32, 256u32), (640, 480)] {
+        for workers in [1usize, 2] {
+            let run_dir = dir.join(format!("run_{w}_{workers}"));
+            let mut o = RunOptions::new(ds.clone(), dir.join("scenes"), run_dir);
+            o.sensors = SensorChoice::Gpu;
+            o.agent.width = w;
+            o.agent.image_height = h;
+            o.workers = workers;
+            o.limit = Some(episodes);
+            o.cache = cache.clone();
+            let t0 = Instant::now();
+            let s = crate::runner::run(&o, &|_| {})?;
+            let secs = t0.elapsed().as_secs_f64();
+            out.sim.push(SimRow {
+                width: w,
+                height: h,
+                workers,
+                steps_per_s: s.time.steps as f64 / secs,
+                episodes_per_min: (s.overall.episodes + s.overall.errors) as f64 / secs * 60.0,
+                sim_ms_per_step: s.time.sim_ms,
+                policy_ms_per_step: s.time.policy_ms,
+                success: s.overall.success.mean,
+            });
+        }
+    }
+    Ok(out)
+}
+
+impl SimBench {
+    /// The Markdown table `modnav bench sim` prints.
+    pub fn markdown(&self) -> String {
+        let mut s = String::from("| what | backend / resolution | workers | rate |\n|---|---|---:|---:|\n");
+        for r in &self.dataset {
+            s += &format!(
+                "| dataset build: candidates tested/s | {} 640×480 | {} | {:.0} |\n",
+                r.los, r.workers, r.candidates_per_s
+            );
+            s += &format!(
+                "| dataset build: episodes/min | {} 640×480 | {} | {:.0} |\n",
+                r.los, r.workers, r.episodes_per_min
+            );
+        }
+        for r in &self.sim {
+            s += &format!(
+                "| oracle: simulator steps/s (RGB-D-semantic + step) | wgpu {}×{} | {} | {:.0} |\n",
+                r.width, r.height, r.workers, r.steps_per_s
+            );
+            s += &format!(
+                "| oracle: episodes/min | wgpu {}×{} | {} | {:.1} |\n",
+                r.width, r.height, r.workers, r.episodes_per_min
+            );
+        }
+        s
+    }
+
+    /// One JSON line per measurement (`"bench": "dataset"` or `"sim"`).
+    pub fn json_lines(&self) -> Vec<serde_json::Value> {
+        let tag = |bench: &str, v: serde_json::Value| {
+            let mut v = v;
+            v["bench"] = serde_json::json!(bench);
+            v
+        };
+        let ds = self.dataset.iter().map(|r| tag("dataset", serde_json::to_value(r).expect("row serialises")));
+        let sim = self.sim.iter().map(|r| tag("sim", serde_json::to_value(r).expect("row serialises")));
+        ds.chain(sim).collect()
+    }
+}

@@ -1,0 +1,36 @@
+//! Dataset episodes as the simulator runs them: habitat-lab's ObjectNav episode (`modnav_dataset`)
+//! to the simulator's [`EpisodeSpec`] (`modnav_sim`), the one place the two meet.
+
+use modnav_core::InputError;
+use modnav_dataset::EpisodeRef;
+use modnav_sim::EpisodeSpec;
+
+/// The simulator's [`EpisodeSpec`] of a dataset episode; the error names the episode and the field.
+pub fn spec(e: &EpisodeRef<'_>) -> Result<EpisodeSpec, InputError> {
+    let start_rotation = e.episode.start_rotation().map_err(|err| err.under(&format!("episode {}", e.id())))?;
+    let start_position = e.episode.start_position();
+    if !start_position.is_finite() {
+        return Err(InputError::new("", format!("episode {}.start_position", e.id()), "three finite numbers"));
+    }
+    if e.goals.is_empty() {
+        return Err(InputError::new(
+            "",
+            format!("episode {}.object_category", e.id()),
+            format!(
+                "goals under `{}` in goals_by_category",
+                modnav_dataset::goals_key(&e.episode.scene_id, &e.episode.object_category)
+            ),
+        ));
+    }
+    Ok(EpisodeSpec {
+        key: e.key(),
+        episode_id: e.id(),
+        scene_id: e.episode.scene_id.clone(),
+        category: e.episode.object_category.clone(),
+        start_position,
+        start_rotation,
+        view_points: e.view_point_positions(),
+        goal_positions: e.goals.iter().map(|g| g.position()).collect(),
+        goal_object_ids: e.goals.iter().filter_map(|g| g.object_id_int()).collect(),
+    })
+}

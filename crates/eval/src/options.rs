@@ -1,0 +1,213 @@
+//! What a run is: [`RunOptions`] (saved as `run.json` / `run.toml` beside the results) and the
+//! choices it names — sensors, encoder, query-image source — with the command-line spellings of
+//! each (`--resolution WxH`, `--shard i/n`, `--encoder`, `--retrieval`).
+
+use crate::policy::PolicyKind;
+use crate::EvalError;
+use modnav_core::InputError;
+use modnav_nav::NavSettings;
+use modnav_sim::{AgentConfig, MetricConfig};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// Which sensors the simulator renders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SensorChoice {
+    /// Images when the policy needs them, none otherwise.
+    Auto,
+    /// Never render.
+    None,
+    /// Always render with wgpu (to time the simulator with its sensors).
+    Gpu,
+}
+
+impl std::str::FromStr for SensorChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Self::Auto),
+            "none" => Ok(Self::None),
+            "gpu" => Ok(Self::Gpu),
+            o => Err(format!("unknown sensors `{o}` (expected auto, none or gpu)")),
+        }
+    }
+}
+
+/// Everything a run needs; saved as `run.json` beside the results.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunOptions {
+    /// The dataset's split file (or its folder).
+    pub dataset: PathBuf,
+    /// Where scene ids are resolved.
+    pub scenes: PathBuf,
+    /// Output folder.
+    pub out: PathBuf,
+    /// The policy.
+    pub policy: PolicyKind,
+    /// Agent and sensors.
+    pub agent: AgentConfig,
+    /// Measures.
+    pub metrics: MetricConfig,
+    /// Worker threads (each with its own simulator).
+    pub workers: usize,
+    /// `(i, n)`: run the episodes whose index ≡ i (mod n).
+    pub shard: (usize, usize),
+    /// Skip episodes already in `results.jsonl`.
+    pub resume: bool,
+    /// Seed of every policy's random choices (per episode: a stream named by its key).
+    pub seed: u64,
+    /// Step limit per episode.
+    pub max_steps: u32,
+    /// Rendering.
+    pub sensors: SensorChoice,
+    /// Navmesh cache folder.
+    pub cache: PathBuf,
+    /// Run at most this many episodes (after sharding), for quick looks.
+    pub limit: Option<usize>,
+    /// Exploration policy settings.
+    #[serde(default)]
+    pub explore: crate::explore::ExploreOptions,
+    /// Encoder of the exploration policies.
+    #[serde(default = "appearance")]
+    pub encoder: EncoderChoice,
+    /// Query image source of the exploration policies.
+    #[serde(default = "catalog")]
+    pub retrieval: RetrievalChoice,
+    /// How `imprint-static` covers a scene.
+    #[serde(default)]
+    pub coverage: crate::static_map::CoverageOptions,
+    /// Write a top-down picture per episode to `episodes/<key>.png` (map policies).
+    #[serde(default)]
+    pub episode_images: bool,
+}
+
+fn appearance() -> EncoderChoice {
+    EncoderChoice::Appearance
+}
+
+fn catalog() -> RetrievalChoice {
+    RetrievalChoice::Catalog
+}
+
+impl RunOptions {
+    /// Options with habitat-lab ObjectNav defaults for `dataset`, `scenes` and `out`.
+    pub fn new(dataset: PathBuf, scenes: PathBuf, out: PathBuf) -> Self {
+        Self {
+            dataset,
+            scenes,
+            out,
+            policy: PolicyKind::Oracle,
+            agent: AgentConfig::default(),
+            metrics: MetricConfig::default(),
+            workers: 1,
+            shard: (0, 1),
+            resume: false,
+            seed: 0,
+            max_steps: 500,
+            sensors: SensorChoice::Auto,
+            cache: modnav_nav::io::default_cache_dir(),
+            limit: None,
+            explore: Default::default(),
+            encoder: EncoderChoice::Appearance,
+            retrieval: RetrievalChoice::Catalog,
+            coverage: Default::default(),
+            episode_images: false,
+        }
+    }
+
+    /// The navmesh settings of the agent (habitat-lab rebuilds the navmesh for the agent's size).
+    pub fn nav_settings(&self) -> NavSettings {
+        NavSettings { agent_radius: self.agent.radius, agent_height: self.agent.height, ..NavSettings::objectnav() }
+    }
+}
+
+/// The encoder of the exploration policies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EncoderChoice {
+    /// The built-in appearance encoder.
+    Appearance,
+    /// An ONNX model described by this `model.toml`.
+    Onnx(PathBuf),
+}
+
+/// Where query images come from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RetrievalChoice {
+    /// Renders of the target object's own model (the episode's scene).
+    Catalog,
+    /// `DIR/<category>/*.{jpg,png}`.
+    Dir(PathBuf),
+}
+
+impl EncoderChoice {
+    /// `appearance` (built in), `efficientnet` (the model the set-up step installs under
+    /// `.tools/models/efficientnet-lite0/`) or the path of a `model.toml`.
+    pub fn from_name(name: &str) -> Result<Self, EvalError> {
+        match name {
+            "appearance" => Ok(EncoderChoice::Appearance),
+            "efficientnet" => {
+                let m = modnav_core::fs::tools_dir().map(|t| t.join("models/efficientnet-lite0/model.toml"));
+                match m {
+                    Some(m) if m.is_file() => Ok(EncoderChoice::Onnx(m)),
+                    _ => Err(InputError::new(
+                        "--encoder",
+                        "efficientnet",
+                        "the EfficientNet-Lite0 model installed by the README's set-up command (scripts/setup-deps.sh) under .tools/models/efficientnet-lite0/, or MODNAV_TOOLS naming that folder",
+                    )
+                    .found("no such model")
+                    .into()),
+                }
+            }
+            path => Ok(EncoderChoice::Onnx(PathBuf::from(path))),
+        }
+    }
+}
+
+impl RetrievalChoice {
+    /// `catalog` or a folder `DIR/<category>/*.{jpg,png}`.
+    pub fn from_name(name: &str) -> Self {
+        match name {
+            "catalog" => RetrievalChoice::Catalog,
+            dir => RetrievalChoice::Dir(PathBuf::from(dir)),
+        }
+    }
+}
+
+/// `WxH` (e.g. `640x480`), as `--resolution` takes it.
+pub fn parse_resolution(s: &str) -> Result<(u32, u32), EvalError> {
+    s.split_once('x')
+        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)))
+        .filter(|&(w, h): &(u32, u32)| w > 0 && h > 0)
+        .ok_or_else(|| InputError::new("--resolution", "", "WxH with positive integers, e.g. 640x480").found(s).into())
+}
+
+/// `i/n` with `0 ≤ i < n`, as `--shard` takes it.
+pub fn parse_shard(s: &str) -> Result<(usize, usize), EvalError> {
+    s.split_once('/')
+        .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)))
+        .filter(|&(i, n): &(usize, usize)| i < n)
+        .ok_or_else(|| InputError::new("--shard", "", "i/n with 0 ≤ i < n, e.g. 0/4").found(s).into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flag_spellings_parse_and_bad_ones_name_the_flag() {
+        assert_eq!(parse_resolution("160x120").unwrap(), (160, 120));
+        assert_eq!(parse_shard("1/4").unwrap(), (1, 4));
+        for (bad, flag) in [("160", "--resolution"), ("0x5", "--resolution")] {
+            let e = parse_resolution(bad).unwrap_err().to_string();
+            assert!(e.contains(flag) && e.contains(bad), "{e}");
+        }
+        for bad in ["4/4", "a/2", "3"] {
+            assert!(parse_shard(bad).unwrap_err().to_string().contains("--shard"), "{bad}");
+        }
+        assert_eq!(RetrievalChoice::from_name("catalog"), RetrievalChoice::Catalog);
+        assert_eq!(EncoderChoice::from_name("m/model.toml").unwrap(), EncoderChoice::Onnx("m/model.toml".into()));
+    }
+}

@@ -1,0 +1,45 @@
+//! Top-down pictures of a navmesh, drawn with `modnav_core::draw`.
+
+use crate::navmesh::NavMesh;
+use modnav_core::{draw, Rgb8, TriangleSoup};
+
+/// Island colours (cycled).
+const ISLAND: [[u8; 3]; 8] = [
+    [60, 140, 220],
+    [230, 120, 40],
+    [60, 170, 80],
+    [200, 60, 160],
+    [220, 190, 40],
+    [120, 90, 200],
+    [40, 180, 180],
+    [170, 80, 60],
+];
+
+/// A top-down picture (x to the right, z down, `px_per_m` pixels per metre): islands in distinct
+/// colours over `geometry` (triangle centres in grey, when given), a 1 m scale bar bottom-left.
+pub fn top_down(nm: &NavMesh, geometry: Option<&TriangleSoup>, px_per_m: f32) -> Rgb8 {
+    let cs = nm.settings.cell_size;
+    let (w, h) = ((nm.nx as f32 * cs * px_per_m).ceil() as u32 + 1, (nm.nz as f32 * cs * px_per_m).ceil() as u32 + 24);
+    let mut img = Rgb8::filled(w.max(64), h.max(64), [255, 255, 255]);
+    let to_px = |x: f32, z: f32| pixel_of(nm, px_per_m, x, z);
+    if let Some(g) = geometry {
+        for t in &g.triangles {
+            let c = (g.positions[t[0] as usize] + g.positions[t[1] as usize] + g.positions[t[2] as usize]) / 3.0;
+            let (px, pz) = to_px(c.x, c.z);
+            draw::put(&mut img, px, pz, [150, 150, 150]);
+        }
+    }
+    let span = (cs * px_per_m).ceil().max(1.0) as i64;
+    for (i, n) in nm.nodes.iter().enumerate() {
+        let (x0, z0) = to_px(nm.origin.0 + n.x as f32 * cs, nm.origin.1 + n.z as f32 * cs);
+        draw::fill_rect(&mut img, x0, z0, x0 + span, z0 + span, ISLAND[nm.island[i] as usize % ISLAND.len()]);
+    }
+    let by = img.height as i64 - 10;
+    draw::scale_bar(&mut img, 8, by, px_per_m as i64, [0, 0, 0]);
+    img
+}
+
+/// The world point `(x, z)` as a pixel of [`top_down`]`(nm, _, px_per_m)`.
+pub fn pixel_of(nm: &NavMesh, px_per_m: f32, x: f32, z: f32) -> (i64, i64) {
+    (((x - nm.origin.0) * px_per_m) as i64, ((z - nm.origin.1) * px_per_m) as i64)
+}

@@ -1,0 +1,114 @@
+//! Which graphics backend the sensors use, and opening a device on it.
+
+use crate::RenderError;
+
+/// Which graphics backend to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// Any: a GPU if there is one, else Mesa's software Vulkan (lavapipe) or GL (llvmpipe).
+    Auto,
+    /// Vulkan only (lavapipe on machines without a GPU).
+    Vulkan,
+    /// OpenGL (llvmpipe through EGL) only.
+    Gl,
+}
+
+static CHOSEN: std::sync::OnceLock<Backend> = std::sync::OnceLock::new();
+
+/// The values [`Backend::parse`] accepts, for messages.
+pub const ACCEPTED: &str = "auto, vulkan (vk) or gl (gles, opengl)";
+
+impl Backend {
+    /// The backend for this process: the one [`Backend::choose`] set (the CLI's `--backend`), else
+    /// `MODNAV_BACKEND` (`auto`, `vulkan`, `gl`; unset or empty is `auto`). An unknown value is an
+    /// error naming the variable and the accepted values.
+    pub fn from_env() -> Result<Self, RenderError> {
+        if let Some(b) = CHOSEN.get() {
+            return Ok(*b);
+        }
+        let v = std::env::var("MODNAV_BACKEND").unwrap_or_default();
+        Self::parse(&v).map_err(|_| RenderError::Backend(format!("MODNAV_BACKEND=`{v}`: expected {ACCEPTED}")))
+    }
+
+    /// `auto`, `vulkan` (`vk`) or `gl` (`gles`, `opengl`); empty is `auto`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "" | "auto" => Ok(Backend::Auto),
+            "vulkan" | "vk" => Ok(Backend::Vulkan),
+            "gl" | "gles" | "opengl" => Ok(Backend::Gl),
+            o => Err(format!("unknown backend `{o}` (expected {ACCEPTED})")),
+        }
+    }
+
+    /// Fixes the backend every later [`Backend::from_env`] returns (first call wins).
+    pub fn choose(self) {
+        let _ = CHOSEN.set(self);
+    }
+}
+
+/// An open device: the adapter's description, the device and its queue.
+pub(super) struct Device {
+    pub adapter: wgpu::Adapter,
+    pub name: String,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+}
+
+/// Opens a device on `backend`. Without any adapter, the error names `mesa-vulkan-drivers`.
+pub(super) fn open(backend: Backend) -> Result<Device, RenderError> {
+    // Auto tries Vulkan (a GPU, else lavapipe) first and GL only when Vulkan has no adapter:
+    // initialising EGL next to Vulkan for nothing logs errors and has crashed Mesa at exit.
+    let order: &[wgpu::Backends] = match backend {
+        Backend::Auto => &[wgpu::Backends::VULKAN, wgpu::Backends::GL],
+        Backend::Vulkan => &[wgpu::Backends::VULKAN],
+        Backend::Gl => &[wgpu::Backends::GL],
+    };
+    let mut last = String::from("no backend tried");
+    let mut found = None;
+    for &backends in order {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        })) {
+            Ok(a) => {
+                found = Some(a);
+                break;
+            }
+            Err(e) => last = format!("{backends:?}: {e}"),
+        }
+    }
+    let adapter = found.ok_or_else(|| {
+        RenderError::NoAdapter(format!(
+            "{last}; install Mesa's software Vulkan driver (apt-get install mesa-vulkan-drivers libvulkan1) or a GPU driver"
+        ))
+    })?;
+    let info = adapter.get_info();
+    let name = format!("{:?} {:?} '{}'", info.backend, info.device_type, info.name);
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("modnav"),
+        required_features: wgpu::Features::empty(),
+        required_limits: adapter.limits(),
+        ..Default::default()
+    }))
+    .map_err(|e| RenderError::NoAdapter(format!("device on {name}: {e}")))?;
+    Ok(Device { adapter, name, device, queue })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_and_unknown_ones_list_the_accepted_values() {
+        assert_eq!(Backend::parse(" GL "), Ok(Backend::Gl));
+        assert_eq!(Backend::parse(""), Ok(Backend::Auto));
+        assert_eq!(Backend::parse("vk"), Ok(Backend::Vulkan));
+        let e = Backend::parse("metal").unwrap_err();
+        assert!(e.contains("metal") && e.contains(ACCEPTED), "{e}");
+    }
+}

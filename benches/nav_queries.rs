@@ -19,7 +19,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("build_apartment", |b| b.iter(|| NavMesh::build(&soup, &s).expect("navmesh")));
     let nav = Navigator::new(NavMesh::build(&soup, &s).expect("navmesh"));
     let mut rng = modnav_core::Rng::new(1);
-    let pts: Vec<_> = (0..200).map(|_| nav.mesh.random_navigable_point(&mut rng, Some(0)).expect("point")).collect();
+    let pts: Vec<_> = (0..200).map(|_| nav.random_navigable_point(&mut rng, Some(0)).expect("point")).collect();
     let mut i = 0;
     g.bench_function("geodesic_point_to_point", |b| {
         b.iter(|| {

@@ -19,8 +19,8 @@ fn bench(c: &mut Criterion) {
         NavMesh::build(&scene.collision_triangles(true), &NavSettings::objectnav()).expect("navmesh"),
     ));
     let mut rng = modnav_core::Rng::new(3);
-    let start = nav.mesh.random_navigable_point(&mut rng, Some(0)).expect("point");
-    let goal = nav.mesh.random_navigable_point(&mut rng, Some(0)).expect("point");
+    let start = nav.random_navigable_point(&mut rng, Some(0)).expect("point");
+    let goal = nav.random_navigable_point(&mut rng, Some(0)).expect("point");
     let mut sim = Simulator::new(scene, nav.clone(), AgentConfig::default(), SensorBackend::None).expect("simulator");
     sim.reset(start, glam::Quat::IDENTITY).expect("reset");
     let mut g = c.benchmark_group("sim");

@@ -101,6 +101,9 @@ pub enum DatasetCommand {
         /// Navmesh cache folder.
         #[arg(long)]
         cache: Option<PathBuf>,
+        /// Navmesh rules of start points and geodesic distances: `habitat` (the default) or `physical`.
+        #[arg(long, default_value = "habitat")]
+        fidelity: modnav_nav::Fidelity,
     },
 }
 
@@ -173,6 +176,7 @@ pub fn dataset(cmd: DatasetCommand) -> Result<()> {
             los,
             spacing,
             cache: c,
+            fidelity,
         } => {
             let g: Vec<f32> = geodesic
                 .split(',')
@@ -199,6 +203,7 @@ pub fn dataset(cmd: DatasetCommand) -> Result<()> {
                 opts.viewpoints.radial_spacing = sp;
             }
             opts.cache = cache(c);
+            opts.nav.fidelity = fidelity;
             let pb = bar(0, "{msg} [{bar:30}] {pos}/{len} objects [{elapsed} < {eta}]");
             let t0 = std::time::Instant::now();
             let report = build(&opts, &|p| {

@@ -74,6 +74,9 @@ struct RunArgs {
     /// Sensor resolution WxH.
     #[arg(long, default_value = "640x480")]
     resolution: String,
+    /// Navmesh rules: `habitat` (habitat-sim's, the default) or `physical` (docs/navigation.md).
+    #[arg(long, default_value = "habitat")]
+    fidelity: modnav_nav::Fidelity,
     /// Rendering: auto (when the policy needs images), none, gpu.
     #[arg(long, default_value = "auto")]
     sensors: SensorChoice,
@@ -151,6 +154,7 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
         opts.cache = c;
     }
     opts.shard = parse_shard(&a.shard)?;
+    opts.fidelity = a.fidelity;
     (opts.agent.width, opts.agent.image_height) = parse_resolution(&a.resolution)?;
     run_one(&opts)
 }

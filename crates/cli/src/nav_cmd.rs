@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use modnav_nav::{io, NavMesh, NavSettings, Navigator};
+use modnav_nav::{io, Fidelity, NavSettings, Navigator};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -28,6 +28,10 @@ pub struct SettingsArgs {
     /// Cell size (m).
     #[arg(long)]
     cell_size: Option<f32>,
+    /// Navmesh rules: `habitat` (habitat-sim's Recast/Detour rules, the default) or `physical`
+    /// (modnav's exact rules; docs/navigation.md).
+    #[arg(long, default_value = "habitat")]
+    fidelity: Fidelity,
     /// Leave STATIC objects out of the navmesh (they are in by default, as for HSSD ObjectNav).
     #[arg(long)]
     no_static_objects: bool,
@@ -66,16 +70,17 @@ impl SettingsArgs {
         if let Some(v) = self.cell_size {
             s.cell_size = v;
         }
+        s.fidelity = self.fidelity;
         s.validate()?;
         Ok(s)
     }
 
-    fn load(&self, scene: &std::path::Path) -> Result<(modnav_scene::Scene, NavMesh, bool)> {
+    fn load(&self, scene: &std::path::Path) -> Result<(modnav_scene::Scene, Navigator, bool)> {
         let s = modnav_scene::load_scene(scene, self.dataset.as_deref())?;
         let settings = self.settings()?;
         let soup = s.collision_triangles(settings.include_static_objects);
         let (nm, cached) = if self.no_cache {
-            (NavMesh::build(&soup, &settings), false)
+            (Navigator::build(&soup, &settings), false)
         } else {
             match io::load_or_build(&soup, &settings, &self.cache.clone().unwrap_or_else(io::default_cache_dir)) {
                 Ok((nm, cached)) => (Ok(nm), cached),
@@ -96,6 +101,9 @@ pub enum NavCommand {
         /// Also write the navmesh file here.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Print JSON: the walkable plan area, the 3-D area and each island's areas (m²).
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         s: SettingsArgs,
     },
@@ -152,32 +160,45 @@ fn arr(v: glam::Vec3) -> [f32; 3] {
 
 pub fn run(cmd: NavCommand) -> Result<()> {
     match cmd {
-        NavCommand::Build { scene, out, s } => {
+        NavCommand::Build { scene, out, json, s } => {
             let t = Instant::now();
-            let (sc, nm, cached) = s.load(&scene)?;
+            let (sc, nav, cached) = s.load(&scene)?;
             let secs = t.elapsed().as_secs_f64();
             if let Some(out) = out {
-                let soup = sc.collision_triangles(nm.settings.include_static_objects);
-                modnav_core::write_atomic(&out, &io::to_bytes(&nm, io::cache_key(&soup, &nm.settings)))?;
+                let soup = sc.collision_triangles(nav.settings().include_static_objects);
+                let key = io::cache_key(&soup, nav.settings());
+                modnav_core::write_atomic(&out, &io::navigator_to_bytes(&nav, key))?;
+            }
+            let islands = nav.island_plan_areas();
+            if json {
+                let out = json!({
+                    "scene": scene, "fidelity": nav.fidelity().name(),
+                    "plan_area_m2": nav.area(), "area_3d_m2": nav.area_3d(),
+                    "islands": islands.iter().enumerate().map(|(i, a)| json!({"island": i, "plan_area_m2": a, "area_3d_m2": nav.island_area(i)})).collect::<Vec<_>>(),
+                    "seconds": secs, "from_cache": cached,
+                });
+                println!("{out}");
+                return Ok(());
             }
             println!(
-                "navmesh of {}: {} cells, {:.2} m², {} islands ({:.2} s{})",
+                "{} navmesh of {}: {:.2} m² plan ({:.2} m² 3-D), {} islands ({:.2} s{})",
+                nav.fidelity().name(),
                 scene.display(),
-                nm.nodes.len(),
-                nm.area(),
-                nm.num_islands(),
+                nav.area(),
+                nav.area_3d(),
+                nav.num_islands(),
                 secs,
                 if cached { ", from cache" } else { "" }
             );
-            for i in 0..nm.num_islands().min(10) {
-                println!("  island {i}: {:.2} m²", nm.island_area(i));
+            for (i, a) in islands.iter().enumerate().take(10) {
+                println!("  island {i}: {a:.2} m²");
             }
             Ok(())
         }
         NavCommand::Query { scene, from, to, is_navigable, snap, json, s } => {
-            let (_, nm, _) = s.load(&scene)?;
+            let (_, nav, _) = s.load(&scene)?;
             if let Some(p) = is_navigable {
-                let v = nm.is_navigable(glam::Vec3::from(p));
+                let v = nav.is_navigable(glam::Vec3::from(p));
                 if json {
                     println!("{}", json!({"is_navigable": v}))
                 } else {
@@ -186,7 +207,7 @@ pub fn run(cmd: NavCommand) -> Result<()> {
                 return Ok(());
             }
             if let Some(p) = snap {
-                let v = nm.snap_point(glam::Vec3::from(p)).map(arr);
+                let v = nav.snap_point(glam::Vec3::from(p)).map(arr);
                 if json {
                     println!("{}", json!({"snapped": v}))
                 } else {
@@ -196,17 +217,17 @@ pub fn run(cmd: NavCommand) -> Result<()> {
             }
             let (Some(a), Some(b)) = (from, to) else { bail!("give --from and --to, or --is-navigable, or --snap") };
             let (a, b) = (glam::Vec3::from(a), glam::Vec3::from(b));
-            let nav = Navigator::new(nm);
             let path = nav.find_path(a, b);
             let d = path.length.is_finite().then_some(path.length);
             let out = json!({
+                "fidelity": nav.fidelity().name(),
                 "geodesic_distance": d,
                 "euclidean_distance": (a - b).length(),
                 "path": path.points.iter().map(|p| arr(*p)).collect::<Vec<_>>(),
-                "snapped_from": nav.mesh.snap_point(a).map(arr),
-                "snapped_to": nav.mesh.snap_point(b).map(arr),
-                "from_island": nav.mesh.island_of(a),
-                "to_island": nav.mesh.island_of(b),
+                "snapped_from": nav.snap_point(a).map(arr),
+                "snapped_to": nav.snap_point(b).map(arr),
+                "from_island": nav.island_of(a),
+                "to_island": nav.island_of(b),
             });
             if json {
                 println!("{out}")
@@ -231,7 +252,7 @@ pub fn run(cmd: NavCommand) -> Result<()> {
                 _ => bail!("{}: expected a .obj or .glb output", out.display()),
             };
             modnav_core::write_atomic(&out, &bytes)?;
-            println!("wrote {} ({} cells)", out.display(), nm.nodes.len());
+            println!("wrote {} ({} triangles)", out.display(), surface.triangles.len());
             Ok(())
         }
     }

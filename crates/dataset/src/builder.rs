@@ -221,7 +221,7 @@ fn scene_view_points(
             }
             let cands = match opts.los {
                 Los::Raycast => match &raycast {
-                    Some(rc) => view_points(&nav.mesh, o, &mut DepthProbe::Raycast(rc), &opts.viewpoints),
+                    Some(rc) => view_points(nav, o, &mut DepthProbe::Raycast(rc), &opts.viewpoints),
                     None => Vec::new(),
                 },
                 Los::Gpu => {
@@ -240,7 +240,7 @@ fn scene_view_points(
                             (r, g)
                         }
                     };
-                    let c = view_points(&nav.mesh, o, &mut DepthProbe::Gpu(&mut r, &g), &opts.viewpoints);
+                    let c = view_points(nav, o, &mut DepthProbe::Gpu(&mut r, &g), &opts.viewpoints);
                     uploads.lock().unwrap_or_else(|p| p.into_inner()).push((r, g));
                     c
                 }
@@ -322,13 +322,13 @@ fn scene_episodes(
         }
         report.objects_with_view_points += 1;
         let (pts, owners) = &cat_targets[&o.name];
-        let island = nav.mesh.island_of(own[0].position);
+        let island = nav.island_of(own[0].position);
         for k in 0..opts.episodes_per_object {
             let mut rng = Rng::stream(opts.seed, &format!("{scene_id}/{}/{k}", o.id));
             let mut found = None;
             for _ in 0..opts.max_start_tries {
-                let Some(p) = nav.mesh.random_navigable_point(&mut rng, island) else { break };
-                let (path, idx) = nav.mesh.shortest_path_to_any(&nav.graph, p, pts);
+                let Some(p) = nav.random_navigable_point(&mut rng, island) else { break };
+                let (path, idx) = nav.shortest_path_to_any(p, pts);
                 let d = path.length;
                 if d >= opts.geodesic_range.0 && d <= opts.geodesic_range.1 {
                     if let Some(i) = idx {
@@ -401,13 +401,12 @@ pub fn build(opts: &BuildOptions, progress: &(dyn Fn(&BuildProgress) + Sync)) ->
         let scene_id = file.strip_prefix(&opts.scenes).unwrap_or(file).to_string_lossy().replace('\\', "/");
         let scene = modnav_scene::load_scene(file, None)
             .map_err(|e| DatasetError::Input(InputError::new(file, "", "a loadable scene").found(e)))?;
-        let (nm, _) = modnav_nav::io::load_or_build(
+        let (nav, _) = modnav_nav::io::load_or_build(
             &scene.collision_triangles(opts.nav.include_static_objects),
             &opts.nav,
             &opts.cache,
         )
         .map_err(|e| DatasetError::Input(InputError::new(file, "navmesh", "a navigable surface").found(e)))?;
-        let nav = Navigator::new(nm);
         let targets: Vec<usize> =
             (0..scene.objects.len()).filter(|&i| !opts.rare || is_long_tail(&scene.objects[i])).collect();
         let stem = scene_stem(&scene_id);

@@ -3,7 +3,7 @@
 //! view point navigable).
 
 use crate::objectnav::{goals_key, resolve_scene_path, ObjectNavDataset};
-use modnav_nav::{NavMesh, NavSettings};
+use modnav_nav::{NavSettings, Navigator};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -118,7 +118,7 @@ impl ObjectNavDataset {
 
 /// Checks one scene's episodes against its navmesh: each start is navigable, each goal has view
 /// points and each view point is navigable. `episodes` are indices into `dataset.episodes()`.
-pub fn validate_scene(dataset: &ObjectNavDataset, episodes: &[usize], nav: &NavMesh, report: &mut ValidationReport) {
+pub fn validate_scene(dataset: &ObjectNavDataset, episodes: &[usize], nav: &Navigator, report: &mut ValidationReport) {
     let all = dataset.episodes();
     let mut seen_keys = BTreeSet::new();
     for &i in episodes {

@@ -4,7 +4,7 @@
 
 use crate::viewpoints::{Candidate, ViewPointConfig};
 use modnav_core::{draw, Intrinsics, Pose, Rgb8};
-use modnav_nav::NavMesh;
+use modnav_nav::Navigator;
 use modnav_render::{GpuScene, RenderError, Renderer};
 use modnav_scene::{ObjectInstance, Scene};
 
@@ -13,7 +13,7 @@ pub const PX_PER_M: f32 = 60.0;
 
 /// The navmesh top-down ([`modnav_nav::picture::top_down`] over the scene's triangles) with the
 /// object's bounding-box outline in black and every candidate as a disc: green accepted, red rejected.
-pub fn candidates_picture(nm: &NavMesh, scene: &Scene, object: &ObjectInstance, cands: &[Candidate]) -> Rgb8 {
+pub fn candidates_picture(nm: &Navigator, scene: &Scene, object: &ObjectInstance, cands: &[Candidate]) -> Rgb8 {
     let mut img = modnav_nav::picture::top_down(nm, Some(&scene.triangles()), PX_PER_M);
     let px = |x: f32, z: f32| modnav_nav::picture::pixel_of(nm, PX_PER_M, x, z);
     let (lo, hi) = (object.aabb.min, object.aabb.max);

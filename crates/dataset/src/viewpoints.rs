@@ -22,7 +22,7 @@
 
 use glam::{Quat, Vec2, Vec3};
 use modnav_core::{Intrinsics, Pose};
-use modnav_nav::NavMesh;
+use modnav_nav::Navigator;
 use modnav_render::{GpuScene, RaycastSensor, Renderer, Sensors};
 use modnav_scene::{Aabb, ObjectInstance};
 use serde::{Deserialize, Serialize};
@@ -150,11 +150,11 @@ pub const MIN_FLOOR_ISLAND_AREA: f32 = 2.0;
 
 /// The navigable floor point at `(x, z)` under height `y_ref` (within 1 cm horizontally; the floor
 /// at most 0.5 m above and 2 m below `y_ref`; on an island of at least [`MIN_FLOOR_ISLAND_AREA`]).
-pub fn floor_at(nav: &NavMesh, x: f32, z: f32, y_ref: f32) -> Option<Vec3> {
-    let (q, node) = nav.snap(Vec3::new(x, y_ref, z))?;
+pub fn floor_at(nav: &Navigator, x: f32, z: f32, y_ref: f32) -> Option<Vec3> {
+    let (q, island) = nav.snap(Vec3::new(x, y_ref, z))?;
     let ok = (q.x - x).hypot(q.z - z) < 0.01
         && (-0.5..=2.0).contains(&(y_ref - q.y))
-        && nav.island_area(nav.island[node as usize] as usize) >= MIN_FLOOR_ISLAND_AREA;
+        && nav.island_area(island) >= MIN_FLOOR_ISLAND_AREA;
     ok.then_some(q)
 }
 
@@ -185,7 +185,7 @@ fn resample_closed(points: &[Vec3], spacing: f32) -> Vec<Vec3> {
 }
 
 /// Boundary points of `object` (step 1), and whether its own position was navigable.
-pub fn boundary_points(nav: &NavMesh, aabb: &Aabb, cfg: &ViewPointConfig) -> (Vec<Vec3>, bool) {
+pub fn boundary_points(nav: &Navigator, aabb: &Aabb, cfg: &ViewPointConfig) -> (Vec<Vec3>, bool) {
     let c = aabb.center();
     let y = aabb.min.y;
     if floor_at(nav, c.x, c.z, y + 0.05).is_some() {
@@ -239,7 +239,7 @@ pub fn boundary_points(nav: &NavMesh, aabb: &Aabb, cfg: &ViewPointConfig) -> (Ve
 }
 
 /// Candidate view points (step 2): radial points outwards from each boundary point.
-pub fn candidates(nav: &NavMesh, aabb: &Aabb, boundary: &[Vec3], cfg: &ViewPointConfig) -> Vec<Vec3> {
+pub fn candidates(nav: &Navigator, aabb: &Aabb, boundary: &[Vec3], cfg: &ViewPointConfig) -> Vec<Vec3> {
     let c = aabb.center();
     let mut out: Vec<Vec3> = Vec::new();
     for b in boundary {
@@ -290,7 +290,7 @@ pub fn line_of_sight(probe: &mut DepthProbe<'_>, pos: Vec3, aabb: &Aabb, cfg: &V
 
 /// All candidates of `object` with their verdicts (accepted and rejected).
 pub fn view_points(
-    nav: &NavMesh,
+    nav: &Navigator,
     object: &ObjectInstance,
     probe: &mut DepthProbe<'_>,
     cfg: &ViewPointConfig,

@@ -60,13 +60,13 @@ fn an_object_behind_a_wall_gets_no_view_points_on_the_hidden_side() {
     let s = scene(&[(Vec3::new(0.1, 0.0, -1.2), Vec3::new(0.5, 0.6, -0.8))]);
     let n = nav(&s);
     let rc = RaycastSensor::new(&s).unwrap();
-    let c = view_points(&n.mesh, &s.objects[0], &mut DepthProbe::Raycast(&rc), &cfg());
+    let c = view_points(&n, &s.objects[0], &mut DepthProbe::Raycast(&rc), &cfg());
     let hidden: Vec<_> = c.iter().filter(|c| c.position.x < 0.0).collect();
     assert!(!hidden.is_empty(), "the scan must reach the far side of the wall to test it");
     assert!(hidden.iter().all(|c| !c.accepted), "accepted behind the wall: {hidden:?}");
     let seen = c.iter().filter(|c| c.accepted).count();
     assert!(seen >= 8, "only {seen} view points on the open side");
-    assert!(c.iter().filter(|c| c.accepted).all(|c| c.position.x > 0.1 && n.mesh.is_navigable(c.position)));
+    assert!(c.iter().filter(|c| c.accepted).all(|c| c.position.x > 0.1 && n.is_navigable(c.position)));
 }
 
 #[test]
@@ -77,7 +77,7 @@ fn a_mug_on_a_table_gets_view_points_all_around_the_table() {
     let s = scene(&[table, mug]);
     let n = nav(&s);
     let rc = RaycastSensor::new(&s).unwrap();
-    let c = view_points(&n.mesh, &s.objects[1], &mut DepthProbe::Raycast(&rc), &cfg());
+    let c = view_points(&n, &s.objects[1], &mut DepthProbe::Raycast(&rc), &cfg());
     let acc: Vec<_> = c.iter().filter(|c| c.accepted).collect();
     // Every side of the table has accepted view points (quadrants around the mug).
     let centre = Vec3::new(2.6, 0.0, 0.0);
@@ -122,7 +122,7 @@ fn accepted_view_points_show_the_object_to_the_semantic_sensor() {
     let k = ViewPointConfig::default().intrinsics();
     let (mut checked, mut shown, mut with_vp) = (0, 0, 0);
     for o in &s.objects {
-        let cands = view_points(&n.mesh, o, &mut DepthProbe::Gpu(&mut renderer, &g), &c);
+        let cands = view_points(&n, o, &mut DepthProbe::Gpu(&mut renderer, &g), &c);
         let acc: Vec<_> = cands.iter().filter(|c| c.accepted).collect();
         with_vp += !acc.is_empty() as usize;
         // Every other accepted view point (half the renders; the sample is fixed, so the figure is too).

@@ -5,7 +5,7 @@
 use crate::policy::PolicyKind;
 use crate::EvalError;
 use modnav_core::InputError;
-use modnav_nav::NavSettings;
+use modnav_nav::{Fidelity, NavSettings};
 use modnav_sim::{AgentConfig, MetricConfig};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -45,6 +45,10 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// The policy.
     pub policy: PolicyKind,
+    /// Navmesh rules: `habitat` (habitat-sim's Recast/Detour rules: SR/SPL as habitat-sim
+    /// reports them) or `physical` (modnav's exact rules); docs/navigation.md.
+    #[serde(default)]
+    pub fidelity: Fidelity,
     /// Agent and sensors.
     pub agent: AgentConfig,
     /// Measures.
@@ -98,6 +102,7 @@ impl RunOptions {
             scenes,
             out,
             policy: PolicyKind::Oracle,
+            fidelity: Fidelity::Habitat,
             agent: AgentConfig::default(),
             metrics: MetricConfig::default(),
             workers: 1,
@@ -118,7 +123,12 @@ impl RunOptions {
 
     /// The navmesh settings of the agent (habitat-lab rebuilds the navmesh for the agent's size).
     pub fn nav_settings(&self) -> NavSettings {
-        NavSettings { agent_radius: self.agent.radius, agent_height: self.agent.height, ..NavSettings::objectnav() }
+        NavSettings {
+            fidelity: self.fidelity,
+            agent_radius: self.agent.radius,
+            agent_height: self.agent.height,
+            ..NavSettings::objectnav()
+        }
     }
 }
 

@@ -2,6 +2,7 @@
 
 use crate::EvalError;
 use modnav_core::Rng;
+use modnav_nav::Fidelity;
 use modnav_sim::{Action, DistanceTo, EpisodeSpec, GreedyFollower, NavSpace, Observation, Simulator};
 use serde::{Deserialize, Serialize};
 
@@ -106,8 +107,9 @@ impl std::str::FromStr for PolicyKind {
 
 /// The oracle: habitat-sim's greedy geodesic follower on the true navmesh, to the nearest view
 /// point of any goal (DistanceToGoal's targets), stopping once the geodesic distance is below
-/// `goal_radius` (the success distance by default). It escapes wall-hugging dead ends instead of
-/// stopping on the follower's ERROR (see [`GreedyFollower::escape_on_error`]).
+/// `goal_radius` (the success distance by default): habitat-sim's follower in `habitat` fidelity;
+/// in `physical` fidelity modnav's, which escapes wall-hugging dead ends instead of stopping on the
+/// follower's ERROR (see [`GreedyFollower::escape_on_error`]).
 pub struct OraclePolicy {
     follower: GreedyFollower,
     targets: Vec<glam::Vec3>,
@@ -116,10 +118,18 @@ pub struct OraclePolicy {
 }
 
 impl OraclePolicy {
-    /// An oracle stopping below `goal_radius` metres, with the agent's step and turn sizes.
-    pub fn new(goal_radius: f32, forward: f32, turn_deg: f32, distance_to: DistanceTo) -> Self {
-        let mut follower = GreedyFollower::new(goal_radius, forward, turn_deg);
-        follower.escape_on_error = true;
+    /// An oracle stopping below `goal_radius` metres, with the agent's step and turn sizes:
+    /// habitat-sim's follower as it is (`fidelity` habitat: an ERROR is STOP, as habitat-lab's
+    /// `ShortestPathFollower`), or modnav's own, which escapes wall-hugging dead ends (physical).
+    pub fn new(goal_radius: f32, forward: f32, turn_deg: f32, distance_to: DistanceTo, fidelity: Fidelity) -> Self {
+        let follower = match fidelity {
+            Fidelity::Habitat => GreedyFollower::habitat(goal_radius, forward, turn_deg),
+            Fidelity::Physical => {
+                let mut f = GreedyFollower::new(goal_radius, forward, turn_deg);
+                f.escape_on_error = true;
+                f
+            }
+        };
         Self { follower, targets: Vec::new(), distance_to }
     }
 }

@@ -1,10 +1,16 @@
 //! Summaries of `results.jsonl`: means with 95 % confidence intervals, overall and per category,
 //! as `summary.json`, `summary.csv` and `summary.md`; and merging shard outputs.
 //!
+//! Every episode counts: one that could not start (recorded with its reason) is a failure in SR,
+//! SPL and SoftSPL, as habitat-lab, which runs every episode, would score an agent that never
+//! moves; the summary says how many ran, how many failed to start and why. Episodes whose d0 is 0
+//! (habitat-lab's SPL raises ZeroDivisionError) or infinite (its SPL is NaN) are counted, named
+//! and left out of the SPL and SoftSPL means, never folded in silently; they count in SR.
+//!
 //! Intervals: Wilson score interval for the success rate (a proportion; well behaved at 0 % and
 //! 100 %), normal approximation `mean ± 1.96·s/√n` (sample standard deviation) for SPL, SoftSPL,
-//! DistanceToGoal and steps. Episodes recorded as errors are counted but left out of the means;
-//! an infinite final DistanceToGoal (unreachable) is left out of the DTG mean.
+//! DistanceToGoal and steps. An infinite final DistanceToGoal (unreachable) is left out of the DTG
+//! mean.
 
 use crate::results::{read_results, write_results, EpisodeResult, StaticEval, StaticTop, STATIC_KS, STATIC_THRESHOLDS};
 use crate::EvalError;
@@ -55,10 +61,16 @@ impl MeanCi {
 /// Aggregates over a set of episodes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stats {
-    /// Episodes that ran.
+    /// Every episode of the set (ran or not).
     pub episodes: usize,
-    /// Episodes recorded as errors.
+    /// Episodes that ran.
+    pub ran: usize,
+    /// Episodes that could not start (recorded with their reason; failures in SR/SPL).
     pub errors: usize,
+    /// Episodes that ran with d0 = 0 (left out of the SPL/SoftSPL means).
+    pub d0_zero: usize,
+    /// Episodes that ran with d0 = ∞, the goal unreachable (left out of the SPL/SoftSPL means).
+    pub d0_unreachable: usize,
     /// Success rate.
     pub success: MeanCi,
     /// SPL.
@@ -74,15 +86,29 @@ pub struct Stats {
 impl Stats {
     fn of(rs: &[&EpisodeResult]) -> Self {
         let ok: Vec<&&EpisodeResult> = rs.iter().filter(|r| r.error.is_none()).collect();
+        let failed = rs.len() - ok.len();
         let col = |f: &dyn Fn(&EpisodeResult) -> Option<f64>| ok.iter().filter_map(|r| f(r)).collect::<Vec<f64>>();
         let k = ok.iter().filter(|r| r.success == Some(true)).count();
-        let judged = ok.iter().filter(|r| r.success.is_some()).count();
+        let judged = ok.iter().filter(|r| r.success.is_some()).count() + failed;
+        // SPL/SoftSPL: the episodes with a finite, positive d0, plus every failed start as 0.
+        let defined = |r: &EpisodeResult| r.d0.is_some_and(|d| d > 0.0);
+        let spl_col = |f: &dyn Fn(&EpisodeResult) -> Option<f64>| {
+            let mut v: Vec<f64> = ok.iter().filter(|r| defined(r)).filter_map(|r| f(r)).collect();
+            // (Static runs have no SPL: their failed starts add nothing here.)
+            if ok.iter().any(|r| r.static_eval.is_none()) || ok.is_empty() {
+                v.extend(std::iter::repeat_n(0.0, failed));
+            }
+            v
+        };
         Stats {
-            episodes: ok.len(),
-            errors: rs.len() - ok.len(),
+            episodes: rs.len(),
+            ran: ok.len(),
+            errors: failed,
+            d0_zero: ok.iter().filter(|r| r.static_eval.is_none() && r.d0 == Some(0.0)).count(),
+            d0_unreachable: ok.iter().filter(|r| r.static_eval.is_none() && r.d0.is_none()).count(),
             success: MeanCi::wilson(k, judged),
-            spl: MeanCi::normal(&col(&|r| r.spl)),
-            soft_spl: MeanCi::normal(&col(&|r| r.soft_spl)),
+            spl: MeanCi::normal(&spl_col(&|r| r.spl)),
+            soft_spl: MeanCi::normal(&spl_col(&|r| r.soft_spl)),
             distance_to_goal: MeanCi::normal(&col(&|r| r.distance_to_goal)),
             steps: MeanCi::normal(&col(&|r| Some(r.steps as f64))),
         }
@@ -146,8 +172,15 @@ pub struct Summary {
     pub categories: BTreeMap<String, Stats>,
     /// Time breakdown.
     pub time: StepTimes,
-    /// Error reasons by episode key.
+    /// Why episodes could not start, by episode key.
     pub errors: BTreeMap<String, String>,
+    /// Reasons episodes could not start, with how many each (the reason's text up to its first `:`
+    /// after the scene, so similar errors group).
+    pub error_reasons: BTreeMap<String, usize>,
+    /// Keys of the episodes that ran with d0 = 0 (SPL/SoftSPL undefined: habitat-lab raises).
+    pub d0_zero: Vec<String>,
+    /// Keys of the episodes that ran with an unreachable goal, d0 = ∞ (habitat-lab's SPL is NaN).
+    pub d0_unreachable: Vec<String>,
     /// Dynamic episodes: SR and SPL at 0.1, 0.3, 0.5 and 1.0 m (empty without such episodes).
     pub at_distances: Vec<AtDistance>,
     /// Static episodes: SR@{1,2,3} m and DTG for k ∈ {1,3,5} (empty without such episodes).
@@ -165,18 +198,22 @@ pub fn at_distances(results: &[EpisodeResult], distances: &[f32]) -> Vec<AtDista
     if dynamic.is_empty() {
         return Vec::new();
     }
+    // Failed starts of a dynamic run are failures here too (SR and SPL 0).
+    let failed = results.iter().filter(|r| r.error.is_some()).count();
     distances
         .iter()
         .map(|&t| {
             let ok =
                 |r: &EpisodeResult| r.stop_called == Some(true) && r.distance_to_goal.is_some_and(|d| d < t as f64);
             let k = dynamic.iter().filter(|r| ok(r)).count();
-            // An unreachable goal (d0 recorded as null) is infinite d0: SPL 0, as the simulator's.
-            let spl: Vec<f64> = dynamic
+            // SPL where d0 is finite and positive (the others are counted and named in the summary).
+            let mut spl: Vec<f64> = dynamic
                 .iter()
+                .filter(|r| r.d0.is_some_and(|d| d > 0.0))
                 .map(|r| modnav_sim::metrics::spl_f64(ok(r), r.d0.unwrap_or(f64::INFINITY), r.path_length))
                 .collect();
-            AtDistance { distance: t, success: MeanCi::wilson(k, dynamic.len()), spl: MeanCi::normal(&spl) }
+            spl.extend(std::iter::repeat_n(0.0, failed));
+            AtDistance { distance: t, success: MeanCi::wilson(k, dynamic.len() + failed), spl: MeanCi::normal(&spl) }
         })
         .collect()
 }
@@ -235,6 +272,20 @@ pub fn summarize(results: &[EpisodeResult]) -> Summary {
         categories: by_cat.iter().map(|(k, v)| (k.clone(), Stats::of(v))).collect(),
         time,
         errors: results.iter().filter_map(|r| r.error.clone().map(|e| (r.key.clone(), e))).collect(),
+        error_reasons: results.iter().filter_map(|r| r.error.as_deref()).fold(BTreeMap::new(), |mut m, e| {
+            *m.entry(e.to_string()).or_insert(0) += 1;
+            m
+        }),
+        d0_zero: results
+            .iter()
+            .filter(|r| r.error.is_none() && r.static_eval.is_none() && r.d0 == Some(0.0))
+            .map(|r| r.key.clone())
+            .collect(),
+        d0_unreachable: results
+            .iter()
+            .filter(|r| r.error.is_none() && r.static_eval.is_none() && r.d0.is_none())
+            .map(|r| r.key.clone())
+            .collect(),
         at_distances: at_distances(results, &AT_DISTANCES),
         static_table: static_table(results),
         map_bytes: MeanCi::normal(
@@ -265,7 +316,7 @@ fn num(m: &MeanCi) -> String {
 /// The Markdown table: one row per category and one overall, with 95 % intervals.
 pub fn markdown(s: &Summary) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "| category | episodes | errors | SR % [95% CI] | SPL % [95% CI] | SoftSPL % [95% CI] | DTG m [95% CI] | steps |");
+    let _ = writeln!(out, "| category | episodes | failed to start | SR % [95% CI] | SPL % [95% CI] | SoftSPL % [95% CI] | DTG m [95% CI] | steps |");
     let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|---:|---:|");
     let row = |out: &mut String, name: &str, st: &Stats| {
         let _ = writeln!(
@@ -284,6 +335,25 @@ pub fn markdown(s: &Summary) -> String {
         row(&mut out, k, st);
     }
     row(&mut out, "**all**", &s.overall);
+    let o = &s.overall;
+    let _ = writeln!(
+        out,
+        "\n{} episodes: {} ran, {} failed to start (counted as failures in SR/SPL/SoftSPL).",
+        o.episodes, o.ran, o.errors
+    );
+    for (why, n) in &s.error_reasons {
+        let _ = writeln!(out, "- failed to start ({n}×): {why}");
+    }
+    if !s.d0_zero.is_empty() || !s.d0_unreachable.is_empty() {
+        let _ = writeln!(
+            out,
+            "Left out of the SPL/SoftSPL means: {} with d0 = 0 (habitat-lab raises) {:?}, {} with an unreachable goal, d0 = ∞ (habitat-lab gives NaN) {:?}.",
+            s.d0_zero.len(),
+            s.d0_zero,
+            s.d0_unreachable.len(),
+            s.d0_unreachable
+        );
+    }
     let _ = writeln!(
         out,
         "\nPer step: simulator {:.2} ms, policy {:.2} ms (encode {:.2}, map {:.2}, plan {:.2}) ({} steps, {:.1} s of episode wall time).",
@@ -430,6 +500,7 @@ mod tests {
             error: None,
             map_bytes: None,
             stop_called: Some(stop),
+            final_position: None,
             static_eval: None,
         };
         // Stopped at 0.2 m (d0 4, path 5), at 0.7 m (d0 3, path 3), not stopped at 0.05 m.

@@ -68,6 +68,9 @@ pub struct EpisodeResult {
     /// Whether the agent called STOP (for success at other thresholds).
     #[serde(default)]
     pub stop_called: Option<bool>,
+    /// Where the agent ended (world), for audits and recomputing metrics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_position: Option<[f32; 3]>,
     /// `imprint-static`: the ranked predictions and SR@{1,2,3} m / DTG for k ∈ {1,3,5}.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub static_eval: Option<StaticEval>,
@@ -120,6 +123,7 @@ impl EpisodeResult {
             error: Some(why),
             map_bytes: None,
             stop_called: None,
+            final_position: None,
             static_eval: None,
         }
     }

@@ -75,9 +75,9 @@ impl Shared<'_> {
                 .map_err(|source| EvalError::Scene { scene: scene_id.into(), source })?;
             let settings = self.opts.nav_settings();
             let soup = scene.collision_triangles(settings.include_static_objects);
-            let (nm, _) = modnav_nav::io::load_or_build(&soup, &settings, &self.opts.cache)
+            let (nav, _) = modnav_nav::io::load_or_build(&soup, &settings, &self.opts.cache)
                 .map_err(|source| EvalError::Nav { scene: scene_id.into(), source })?;
-            Ok((Arc::new(scene), Arc::new(Navigator::new(nm))))
+            Ok((Arc::new(scene), Arc::new(nav)))
         })
     }
 }
@@ -91,6 +91,7 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
                 opts.agent.forward_step,
                 opts.agent.turn_angle_deg,
                 opts.metrics.distance_to,
+                opts.fidelity,
             )))
         }
         PolicyKind::Frontier => ExploreKind::Frontier,
@@ -208,9 +209,6 @@ impl Worker {
             Ok(s) => s,
             Err(why) => return fail(why.to_string()),
         };
-        if !sim.nav.mesh.is_navigable(spec.start_position) {
-            return fail(format!("start_position {:?} is not navigable", spec.start_position.to_array()));
-        }
         self.policy.prepare(sim);
         let (mut task, mut obs) = match ObjectNavTask::reset(sim, spec.clone(), opts.metrics, opts.max_steps) {
             Ok(x) => x,
@@ -236,6 +234,7 @@ impl Worker {
             }
             timing.sim_s += ts.elapsed().as_secs_f64();
         }
+        let final_position = sim.state().position.to_array();
         let pt = self.policy.timing();
         (timing.encode_s, timing.map_s, timing.plan_s, timing.goal_map_s) =
             (pt.encode_s, pt.map_s, pt.plan_s, pt.goal_map_s);
@@ -261,6 +260,7 @@ impl Worker {
             error: None,
             map_bytes: self.policy.map_bytes().map(|b| b as u64),
             stop_called: Some(m.stop_called),
+            final_position: Some(final_position),
             static_eval: None,
         }
     }
@@ -300,6 +300,7 @@ fn static_result(spec: &EpisodeSpec, policy: &dyn Policy, pred: &[(glam::Vec3, f
         error: None,
         map_bytes: policy.map_bytes().map(|b| b as u64),
         stop_called: None,
+        final_position: None,
         static_eval: Some(StaticEval { predictions: pred.iter().map(|(p, s)| [p.x, p.y, p.z, *s]).collect(), top }),
     }
 }

@@ -67,15 +67,13 @@ pub struct SceneMap {
 }
 
 /// The mapping poses: per island (≥ `min_island_m2`), cells at least `spacing_m` apart.
-pub fn coverage_poses(nav: &modnav_nav::NavMesh, opts: &CoverageOptions) -> Vec<(usize, Vec<Vec3>)> {
+pub fn coverage_poses(nav: &modnav_nav::Navigator, opts: &CoverageOptions) -> Vec<(usize, Vec<Vec3>)> {
     let mut per: Vec<Vec<Vec3>> = vec![Vec::new(); nav.num_islands()];
     let s2 = opts.spacing_m * opts.spacing_m;
-    for i in 0..nav.nodes.len() {
-        let isl = nav.island[i] as usize;
+    for (isl, p) in nav.floor_points() {
         if isl >= per.len() || nav.island_area(isl) < opts.min_island_m2 {
             continue;
         }
-        let p = nav.node_point(i as u32);
         let far = per[isl].iter().all(|q| {
             let d = *q - p;
             d.x * d.x + d.z * d.z >= s2 || d.y.abs() > 1.0
@@ -97,7 +95,7 @@ pub fn map_scene(
     let t0 = std::time::Instant::now();
     let c = &sim.config;
     let sensor = SensorSpec { intrinsics: *sim.intrinsics(), min_depth: c.min_depth, max_depth: c.max_depth };
-    let poses = coverage_poses(&sim.nav.mesh, opts);
+    let poses = coverage_poses(&sim.nav, opts);
     if poses.is_empty() {
         return Err(EvalError::NothingToMap {
             scene: sim.scene.source.display().to_string(),

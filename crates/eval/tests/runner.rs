@@ -7,8 +7,11 @@ use modnav_dataset::builder::{build, BuildOptions, Los};
 use modnav_dataset::ObjectNavDataset;
 use modnav_eval::results::read_results;
 use modnav_eval::{run, EpisodeResult, RunOptions};
-use modnav_nav::{NavMesh, NavSettings, Navigator};
+use modnav_nav::{NavSettings, Navigator};
 use std::path::{Path, PathBuf};
+
+#[path = "../../nav/tests/detour/mod.rs"]
+mod detour;
 
 struct Fixture {
     _dir: tempfile::TempDir,
@@ -56,8 +59,10 @@ fn without_time(mut r: Vec<EpisodeResult>) -> Vec<EpisodeResult> {
 #[test]
 fn dataset_oracle_determinism_shards_and_resume() {
     let f = fixture();
-    let report = build(&build_opts(&f, "ds", 5), &|_| {}).unwrap();
-    assert!(report.episodes >= 40, "{report:?}");
+    let mut bo = build_opts(&f, "ds", 5);
+    bo.episodes_per_object = 2;
+    let report = build(&bo, &|_| {}).unwrap();
+    assert!(report.episodes >= 100, "{report:?}");
     let ds = ObjectNavDataset::load(&f.root.join("ds/val.json.gz")).unwrap();
 
     // Valid by `episodes validate`, and the distance bounds hold by independent queries.
@@ -68,7 +73,7 @@ fn dataset_oracle_determinism_shards_and_resume() {
     for e in ds.episodes() {
         let nav = navs.entry(e.episode.scene_id.clone()).or_insert_with(|| {
             let s = modnav_scene::load_scene(&f.root.join("scenes").join(&e.episode.scene_id), None).unwrap();
-            Navigator::new(NavMesh::build(&s.collision_triangles(true), &NavSettings::objectnav()).unwrap())
+            Navigator::build(&s.collision_triangles(true), &NavSettings::objectnav()).unwrap()
         });
         let d = nav.geodesic_distance_to_any(e.episode.start_position(), &e.view_point_positions());
         assert!((3.0 - 1e-3..=10.0 + 1e-3).contains(&d), "episode {}: geodesic {d}", e.key());
@@ -80,7 +85,9 @@ fn dataset_oracle_determinism_shards_and_resume() {
         }
     }
     // Deterministic by seed: a second build is byte-identical.
-    build(&build_opts(&f, "ds_again", 5), &|_| {}).unwrap();
+    let mut again = build_opts(&f, "ds_again", 5);
+    again.episodes_per_object = 2;
+    build(&again, &|_| {}).unwrap();
     for name in ["val.json.gz", "content/synth_21.json.gz", "content/synth_22.json.gz"] {
         assert_eq!(
             std::fs::read(f.root.join("ds").join(name)).unwrap(),
@@ -92,8 +99,17 @@ fn dataset_oracle_determinism_shards_and_resume() {
     // The oracle: SR ≥ 99 % at habitat's 0.1 m.
     let s = run(&run_opts(&f, "ds", "run1", 1), &|_| {}).unwrap();
     assert_eq!(s.overall.errors, 0, "{:?}", s.errors);
-    assert!(s.overall.success.mean >= 0.99, "oracle SR {}", s.overall.success.mean);
-    assert!(s.overall.spl.mean > 0.85, "oracle SPL {}", s.overall.spl.mean);
+    // habitat-sim's follower stops on its ERROR (no primitive beats a collision, e.g. against a
+    // ramp's rail), as habitat-lab's ShortestPathFollower does: its SR is below modnav's own.
+    assert!(s.overall.success.mean >= 0.9, "oracle SR {}", s.overall.success.mean);
+    assert!(s.overall.spl.mean > 0.8, "oracle SPL {}", s.overall.spl.mean);
+    detour_agrees(&f, &ds, &read_results(&f.root.join("run1/results.jsonl"), false).unwrap(), &s);
+    // modnav's own rules and follower (which escapes those dead ends): SR ≥ 99 %.
+    let mut phys = run_opts(&f, "ds", "run_physical", 2);
+    phys.fidelity = modnav_nav::Fidelity::Physical;
+    let p = run(&phys, &|_| {}).unwrap();
+    assert!(p.overall.success.mean >= 0.99, "physical oracle SR {}", p.overall.success.mean);
+    assert!(p.overall.spl.mean > 0.85, "physical oracle SPL {}", p.overall.spl.mean);
     for name in ["summary.json", "summary.csv", "summary.md", "run.json"] {
         assert!(f.root.join("run1").join(name).is_file(), "{name}");
     }
@@ -139,6 +155,51 @@ fn dataset_oracle_determinism_shards_and_resume() {
     assert_eq!(without_time(resumed), one);
 }
 
+/// SR, SPL and DTG of a run recomputed with the real Detour's geodesics (habitat-sim's
+/// `findPathInternal` from the same start, final position and view points) agree with the run's
+/// own within 0.5 points (SR, SPL in %; DTG within 0.5 % of its mean).
+fn detour_agrees(f: &Fixture, ds: &ObjectNavDataset, results: &[EpisodeResult], s: &modnav_eval::Summary) {
+    let mut detours = std::collections::BTreeMap::new();
+    let (mut sr, mut spl, mut dtg, mut n) = (0f64, 0f64, 0f64, 0usize);
+    for e in ds.episodes() {
+        let r = results.iter().find(|r| r.key == e.key()).expect("every episode has a result");
+        let d = detours.entry(e.episode.scene_id.clone()).or_insert_with(|| {
+            let scene = modnav_scene::load_scene(&f.root.join("scenes").join(&e.episode.scene_id), None).unwrap();
+            let soup = scene.collision_triangles(true);
+            detour::Detour::build(&soup.positions, &soup.triangles, &NavSettings::objectnav())
+        });
+        let vps = e.view_point_positions();
+        let geo =
+            |p: glam::Vec3| vps.iter().filter_map(|v| d.geodesic(p, *v).map(|g| g.1)).fold(f32::INFINITY, f32::min);
+        let d0 = geo(e.episode.start_position()) as f64;
+        let end = glam::Vec3::from(r.final_position.expect("a final position"));
+        let dt = geo(end) as f64;
+        let success = r.stop_called == Some(true) && dt < 0.1;
+        sr += success as u8 as f64;
+        spl += if success { d0 / d0.max(r.path_length) } else { 0.0 };
+        dtg += dt;
+        n += 1;
+    }
+    let (sr, spl, dtg) = (sr / n as f64, spl / n as f64, dtg / n as f64);
+    eprintln!(
+        "{n} episodes: SR {:.2} vs Detour {:.2}, SPL {:.2} vs {:.2}, DTG {:.4} vs {:.4}",
+        100.0 * s.overall.success.mean,
+        100.0 * sr,
+        100.0 * s.overall.spl.mean,
+        100.0 * spl,
+        s.overall.distance_to_goal.mean,
+        dtg
+    );
+    assert!(n >= 100);
+    assert!((100.0 * (s.overall.success.mean - sr)).abs() <= 0.5, "SR {} vs Detour {sr}", s.overall.success.mean);
+    assert!((100.0 * (s.overall.spl.mean - spl)).abs() <= 0.5, "SPL {} vs Detour {spl}", s.overall.spl.mean);
+    assert!(
+        (s.overall.distance_to_goal.mean - dtg).abs() <= 0.005 * dtg,
+        "DTG {} vs {dtg}",
+        s.overall.distance_to_goal.mean
+    );
+}
+
 fn write_dataset(path: &Path, json: serde_json::Value) {
     let f = modnav_dataset::DatasetFile::from_json(&serde_json::to_vec(&json).unwrap(), path).unwrap();
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
@@ -172,10 +233,60 @@ fn bad_episodes_are_recorded_as_errors() {
     let mut o = RunOptions::new(f.root.join("bad/val.json.gz"), f.root.join("scenes"), f.root.join("badrun"));
     o.cache = f.root.join("cache");
     let s = run(&o, &|_| {}).unwrap();
-    assert_eq!(s.overall.errors, 4, "{:?}", s.errors);
+    // Three cannot start; the one far off the navmesh runs from its start, as habitat-sim would
+    // (its goal is unreachable from there: d0 = ∞), and every episode counts in SR.
+    assert_eq!((s.overall.episodes, s.overall.ran, s.overall.errors), (4, 1, 3), "{:?}", s.errors);
+    assert_eq!(s.overall.success.mean, 0.0);
+    assert!(s.d0_unreachable.iter().any(|k| k.ends_with(":3")), "{:?}", s.d0_unreachable);
+    assert_eq!(s.error_reasons.values().sum::<usize>(), 3);
     let why = |k: &str| s.errors.iter().find(|(key, _)| key.ends_with(k)).map(|(_, w)| w.clone()).unwrap();
     assert!(why("nope.scene_instance.json:0").contains("nope.scene_instance.json"));
     assert!(why(":1").contains("goals_by_category") && why(":1").contains("missing"));
     assert!(why(":2").contains("start_rotation") && why(":2").contains("val.json.gz"));
-    assert!(why(":3").contains("not navigable"));
+    assert!(s.errors.keys().all(|k| !k.ends_with(":3")));
+    let md = std::fs::read_to_string(f.root.join("badrun/summary.md")).unwrap();
+    assert!(md.contains("4 episodes: 1 ran, 3 failed to start") && md.contains("d0 = ∞"), "{md}");
+}
+
+/// A start inside a piece of furniture is not dropped: the episode runs from there (habitat-sim
+/// places the agent without snapping; its first step starts from the nearest polygon) and counts.
+#[test]
+fn a_start_inside_furniture_is_counted() {
+    let f = fixture();
+    let scene_id = "scenes/synth_21.scene_instance.json";
+    let scene = modnav_scene::load_scene(&f.root.join("scenes").join(scene_id), None).unwrap();
+    let nav = Navigator::build(&scene.collision_triangles(true), &NavSettings::objectnav()).unwrap();
+    // The biggest object standing on the floor that is not navigable at its centre.
+    let o = scene
+        .objects
+        .iter()
+        .filter(|o| o.aabb.min.y < 0.1 && !nav.is_navigable(glam::Vec3::new(o.aabb.center().x, 0.0, o.aabb.center().z)))
+        .max_by(|a, b| {
+            let size = |o: &modnav_scene::ObjectInstance| (o.aabb.max.x - o.aabb.min.x) * (o.aabb.max.z - o.aabb.min.z);
+            size(a).total_cmp(&size(b))
+        })
+        .unwrap();
+    let inside = [o.aabb.center().x, 0.0, o.aabb.center().z];
+    let mut rng = modnav_core::Rng::new(3);
+    let free = nav.random_navigable_point(&mut rng, Some(0)).unwrap().to_array();
+    let goal = nav.random_navigable_point(&mut rng, Some(0)).unwrap().to_array();
+    let vp = serde_json::json!([{"agent_state": {"position": goal, "rotation": [0, 0, 0, 1]}, "iou": 1.0}]);
+    let ep = |id: &str, pos: [f32; 3]| {
+        serde_json::json!({"episode_id": id, "scene_id": scene_id, "start_position": pos,
+            "start_rotation": [0.0, 0.0, 0.0, 1.0], "goals": [], "object_category": "c"})
+    };
+    write_dataset(
+        &f.root.join("furn/val.json.gz"),
+        serde_json::json!({
+            "episodes": [ep("0", inside), ep("1", free)],
+            "goals_by_category": {"synth_21.scene_instance.json_c": [{"position": goal, "object_id": 1, "view_points": vp}]}
+        }),
+    );
+    let mut o = RunOptions::new(f.root.join("furn/val.json.gz"), f.root.join("scenes"), f.root.join("furnrun"));
+    o.cache = f.root.join("cache");
+    let s = run(&o, &|_| {}).unwrap();
+    assert_eq!((s.overall.episodes, s.overall.ran, s.overall.errors), (2, 2, 0), "{:?}", s.errors);
+    let results = read_results(&f.root.join("furnrun/results.jsonl"), false).unwrap();
+    let inside_run = results.iter().find(|r| r.key.ends_with(":0")).unwrap();
+    assert!(inside_run.error.is_none() && inside_run.steps > 0, "{inside_run:?}");
 }

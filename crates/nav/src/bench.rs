@@ -13,9 +13,9 @@ pub struct NavBench {
     pub triangles: usize,
     /// Navmesh build, seconds.
     pub build_s: f64,
-    /// Corner visibility graph, seconds.
+    /// Corner visibility graph, seconds (physical only).
     pub graph_s: f64,
-    /// Navigable cells.
+    /// Navigable cells (physical) or polygons (habitat).
     pub cells: usize,
     /// Graph corners.
     pub corners: usize,
@@ -42,14 +42,19 @@ pub fn measure(
     goals: usize,
 ) -> Result<NavBench, NavError> {
     let t = Instant::now();
-    let mesh = NavMesh::build(soup, settings)?;
-    let build_s = t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    let nav = Navigator::new(mesh);
-    let graph_s = t.elapsed().as_secs_f64();
+    let (nav, graph_s) = match settings.fidelity {
+        crate::Fidelity::Physical => {
+            let mesh = NavMesh::build(soup, settings)?;
+            let t = Instant::now();
+            let nav = Navigator::new(mesh);
+            (nav, t.elapsed().as_secs_f64())
+        }
+        crate::Fidelity::Habitat => (Navigator::build(soup, settings)?, 0.0),
+    };
+    let build_s = t.elapsed().as_secs_f64() - graph_s;
     let mut rng = Rng::new(1);
     let point = |rng: &mut Rng| {
-        nav.mesh.random_navigable_point(rng, Some(0)).ok_or_else(|| NavError::NoSurface("no point on island 0".into()))
+        nav.random_navigable_point(rng, Some(0)).ok_or_else(|| NavError::NoSurface("no point on island 0".into()))
     };
     let pts = (0..queries.max(1) * 2).map(|_| point(&mut rng)).collect::<Result<Vec<_>, _>>()?;
     let t = Instant::now();
@@ -73,10 +78,10 @@ pub fn measure(
         triangles: soup.triangles.len(),
         build_s,
         graph_s,
-        cells: nav.mesh.nodes.len(),
-        corners: nav.graph.corners.len(),
-        islands: nav.mesh.num_islands(),
-        bytes: nav.mesh.heap_bytes(),
+        cells: nav.cells().map_or_else(|| nav.polys().map_or(0, |p| p.polys.len()), |c| c.nodes.len()),
+        corners: nav.corner_graph().map_or(0, |g| g.corners.len()),
+        islands: nav.num_islands(),
+        bytes: nav.heap_bytes(),
         p2p_1,
         p2p_all,
         multi,

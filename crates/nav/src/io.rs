@@ -5,8 +5,10 @@
 //! `x u32, z u32, y f32, clearance f32, 8 links u32`, then `col_start` (`nx·nz+1` u32), islands
 //! (`u32` per node) and island sizes (`u32` count + values). Files are written atomically.
 
+use crate::habitat::mesh::{Poly, PolyMesh, WALL};
 use crate::navmesh::{NavMesh, Node, NONE};
-use crate::settings::NavSettings;
+use crate::settings::{Fidelity, NavSettings};
+use crate::Navigator;
 use glam::Vec3;
 use modnav_core::TriangleSoup;
 use std::path::{Path, PathBuf};
@@ -141,27 +143,169 @@ pub fn from_bytes(b: &[u8], file: &Path) -> Result<(NavMesh, u64), modnav_core::
     Ok((NavMesh { settings, origin, nx, nz, nodes, links, col_start, island, island_sizes }, key))
 }
 
+const POLY_MAGIC: &[u8; 4] = b"MNPM";
+const POLY_VERSION: u32 = 1;
+
+/// Serialises a `habitat` polygon navmesh with its cache key: `b"MNPM"`, version `u32` (1), key
+/// `u64`, settings JSON (`u32` length + bytes), bounds `6×f32`, vertices (`u32` count + `3×f32`
+/// each), polygons (`u32` count; per polygon: `u8` vertex count n, n `u32` vertices, n `u32`
+/// neighbours (`u32::MAX` = wall), `u16` detail vertex count + `3×f32` each, `u16` detail triangle
+/// count + `4×u8` each). Islands are recomputed on load.
+pub fn poly_to_bytes(m: &PolyMesh, key: u64) -> Vec<u8> {
+    let mut b = Vec::with_capacity(m.polys.len() * 96 + 1024);
+    let u32s = |b: &mut Vec<u8>, v: u32| b.extend_from_slice(&v.to_le_bytes());
+    let v3 = |b: &mut Vec<u8>, v: Vec3| {
+        for c in v.to_array() {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    };
+    b.extend_from_slice(POLY_MAGIC);
+    u32s(&mut b, POLY_VERSION);
+    b.extend_from_slice(&key.to_le_bytes());
+    let s = serde_json::to_vec(&m.settings).expect("settings serialise");
+    u32s(&mut b, s.len() as u32);
+    b.extend_from_slice(&s);
+    v3(&mut b, m.bounds.0);
+    v3(&mut b, m.bounds.1);
+    u32s(&mut b, m.verts.len() as u32);
+    for v in &m.verts {
+        v3(&mut b, *v);
+    }
+    u32s(&mut b, m.polys.len() as u32);
+    for p in &m.polys {
+        b.push(p.verts.len() as u8);
+        for v in &p.verts {
+            u32s(&mut b, *v);
+        }
+        for n in &p.neis {
+            u32s(&mut b, *n);
+        }
+        b.extend_from_slice(&(p.detail_verts.len() as u16).to_le_bytes());
+        for v in &p.detail_verts {
+            v3(&mut b, *v);
+        }
+        b.extend_from_slice(&(p.detail.len() as u16).to_le_bytes());
+        for (t, f) in &p.detail {
+            b.extend_from_slice(&[t[0], t[1], t[2], *f]);
+        }
+    }
+    b
+}
+
+/// A navigator's navmesh file (the format of its fidelity) with its cache key.
+pub fn navigator_to_bytes(nav: &Navigator, key: u64) -> Vec<u8> {
+    match (nav.cells(), nav.polys()) {
+        (Some(nm), _) => to_bytes(nm, key),
+        (_, Some(pm)) => poly_to_bytes(pm, key),
+        _ => unreachable!("a navigator holds one of the two navmeshes"),
+    }
+}
+
+/// Reads a polygon navmesh file: the navmesh and its cache key.
+pub fn poly_from_bytes(b: &[u8], file: &Path) -> Result<(PolyMesh, u64), modnav_core::InputError> {
+    use modnav_core::InputError;
+    let mut r = Reader { b, at: 0, file };
+    if r.take(4, "magic")? != POLY_MAGIC {
+        return Err(InputError::new(file, "magic", "a modnav polygon navmesh file (MNPM)"));
+    }
+    let v = r.u32("version")?;
+    if v != POLY_VERSION {
+        return Err(InputError::new(file, "version", format!("version {POLY_VERSION}")).found(v));
+    }
+    let key = u64::from_le_bytes(r.take(8, "key")?.try_into().expect("8 bytes"));
+    let sl = r.u32("settings length")? as usize;
+    let settings: NavSettings = serde_json::from_slice(r.take(sl, "settings")?)
+        .map_err(|e| InputError::new(file, "settings", "NavSettings JSON").found(e))?;
+    let v3 = |r: &mut Reader<'_>, what: &str| -> Result<Vec3, InputError> {
+        Ok(Vec3::new(r.f32(what)?, r.f32(what)?, r.f32(what)?))
+    };
+    let bounds = (v3(&mut r, "bounds")?, v3(&mut r, "bounds")?);
+    let nv = r.u32("vertex count")? as usize;
+    if nv > b.len() / 12 {
+        return Err(InputError::new(file, "vertex count", "a count that fits the file").found(nv));
+    }
+    let verts: Vec<Vec3> = (0..nv).map(|_| v3(&mut r, "vertices")).collect::<Result<_, _>>()?;
+    let np = r.u32("polygon count")? as usize;
+    if np > b.len() / 8 {
+        return Err(InputError::new(file, "polygon count", "a count that fits the file").found(np));
+    }
+    let mut polys = Vec::with_capacity(np);
+    for i in 0..np {
+        let n = r.take(1, "polygon")?[0] as usize;
+        if n < 3 {
+            return Err(InputError::new(file, format!("polygons[{i}]"), "at least 3 vertices").found(n));
+        }
+        let pv: Vec<u32> = (0..n).map(|_| r.u32("polygon vertices")).collect::<Result<_, _>>()?;
+        let neis: Vec<u32> = (0..n).map(|_| r.u32("polygon neighbours")).collect::<Result<_, _>>()?;
+        if pv.iter().any(|&v| v as usize >= nv) || neis.iter().any(|&x| x != WALL && x as usize >= np) {
+            return Err(InputError::new(file, format!("polygons[{i}]"), "vertex and neighbour indices in range"));
+        }
+        let nd = u16::from_le_bytes(r.take(2, "detail vertices")?.try_into().expect("2 bytes")) as usize;
+        let detail_verts: Vec<Vec3> = (0..nd).map(|_| v3(&mut r, "detail vertices")).collect::<Result<_, _>>()?;
+        let nt = u16::from_le_bytes(r.take(2, "detail triangles")?.try_into().expect("2 bytes")) as usize;
+        let mut detail = Vec::with_capacity(nt);
+        for _ in 0..nt {
+            let t = r.take(4, "detail triangles")?;
+            if t[..3].iter().any(|&k| k as usize >= nd) {
+                return Err(InputError::new(file, format!("polygons[{i}].detail"), "vertex indices in range"));
+            }
+            detail.push(([t[0], t[1], t[2]], t[3]));
+        }
+        polys.push(Poly {
+            verts: pv,
+            neis,
+            detail_verts,
+            detail,
+            island: 0,
+            enabled: true,
+            min: Vec3::ZERO,
+            max: Vec3::ZERO,
+        });
+    }
+    Ok((PolyMesh::new(settings, verts, polys, bounds), key))
+}
+
 /// Loads the cached navmesh of `soup` (e.g. `Scene::collision_triangles`) from `dir`, or builds
-/// and caches it. Returns the navmesh and whether it came from the cache.
+/// and caches it, with the settings' fidelity (part of the cache key). Returns it and whether it
+/// came from the cache.
 pub fn load_or_build(
     soup: &TriangleSoup,
     settings: &NavSettings,
     dir: &Path,
-) -> Result<(NavMesh, bool), crate::NavError> {
+) -> Result<(Navigator, bool), crate::NavError> {
     let key = cache_key(soup, settings);
-    let path = dir.join(format!("{key:016x}.mnav"));
-    if let Ok(bytes) = std::fs::read(&path) {
-        match from_bytes(&bytes, &path) {
-            Ok((nm, k)) if k == key && nm.settings == *settings => return Ok((nm, true)),
-            Ok(_) => tracing::warn!("{}: stale navmesh cache entry, rebuilding", path.display()),
-            Err(e) => tracing::warn!("{e}; rebuilding"),
+    match settings.fidelity {
+        Fidelity::Physical => {
+            let path = dir.join(format!("{key:016x}.mnav"));
+            if let Ok(bytes) = std::fs::read(&path) {
+                match from_bytes(&bytes, &path) {
+                    Ok((nm, k)) if k == key && nm.settings == *settings => return Ok((Navigator::new(nm), true)),
+                    Ok(_) => tracing::warn!("{}: stale navmesh cache entry, rebuilding", path.display()),
+                    Err(e) => tracing::warn!("{e}; rebuilding"),
+                }
+            }
+            let nm = NavMesh::build(soup, settings)?;
+            if let Err(e) = modnav_core::write_atomic(&path, &to_bytes(&nm, key)) {
+                tracing::warn!("navmesh cache not written: {e}");
+            }
+            Ok((Navigator::new(nm), false))
+        }
+        Fidelity::Habitat => {
+            let path = dir.join(format!("{key:016x}.mnpm"));
+            if let Ok(bytes) = std::fs::read(&path) {
+                match poly_from_bytes(&bytes, &path) {
+                    Ok((m, k)) if k == key && m.settings == *settings => return Ok((Navigator::habitat(m), true)),
+                    Ok(_) => tracing::warn!("{}: stale navmesh cache entry, rebuilding", path.display()),
+                    Err(e) => tracing::warn!("{e}; rebuilding"),
+                }
+            }
+            let m = crate::habitat::build(&soup.positions, &soup.triangles, settings)?;
+            if let Err(e) = modnav_core::write_atomic(&path, &poly_to_bytes(&m, key)) {
+                tracing::warn!("navmesh cache not written: {e}");
+            }
+            Ok((Navigator::habitat(m), false))
         }
     }
-    let nm = NavMesh::build(soup, settings)?;
-    if let Err(e) = modnav_core::write_atomic(&path, &to_bytes(&nm, key)) {
-        tracing::warn!("navmesh cache not written: {e}");
-    }
-    Ok((nm, false))
 }
 
 /// The default cache folder: [`modnav_core::fs::cache_dir`]`("navmesh")`.
@@ -169,13 +313,25 @@ pub fn default_cache_dir() -> PathBuf {
     modnav_core::fs::cache_dir("navmesh")
 }
 
-/// The navigable surface as triangles: one quad per cell at its floor height (y up, CCW from above).
-pub fn surface(nm: &NavMesh) -> TriangleSoup {
+/// The navigable surface as triangles (y up, CCW from above): one quad per cell at its floor
+/// height (physical), or the detail triangles of every enabled polygon (habitat).
+pub fn surface(nav: &Navigator) -> TriangleSoup {
     let mut m = TriangleSoup::default();
-    let cs = nm.settings.cell_size;
-    for i in 0..nm.nodes.len() as u32 {
-        let c = nm.node_point(i) - Vec3::new(cs / 2.0, 0.0, cs / 2.0);
-        m.quad(c, Vec3::new(0.0, 0.0, cs), Vec3::new(cs, 0.0, 0.0));
+    if let Some(nm) = nav.cells() {
+        let cs = nm.settings.cell_size;
+        for i in 0..nm.nodes.len() as u32 {
+            let c = nm.node_point(i) - Vec3::new(cs / 2.0, 0.0, cs / 2.0);
+            m.quad(c, Vec3::new(0.0, 0.0, cs), Vec3::new(cs, 0.0, 0.0));
+        }
+    }
+    if let Some(pm) = nav.polys() {
+        for p in pm.polys.iter().filter(|p| p.enabled) {
+            for i in 0..p.detail.len() {
+                // Detail triangles are clockwise seen from above: reverse them.
+                let [a, b, c] = p.tri(i);
+                m.extend(&[a, c, b], &[[0, 1, 2]]);
+            }
+        }
     }
     m
 }

@@ -1,6 +1,7 @@
 //! Top-down pictures of a navmesh, drawn with `modnav_core::draw`.
 
-use crate::navmesh::NavMesh;
+use crate::Navigator;
+use glam::Vec3;
 use modnav_core::{draw, Rgb8, TriangleSoup};
 
 /// Island colours (cycled).
@@ -15,13 +16,25 @@ const ISLAND: [[u8; 3]; 8] = [
     [170, 80, 60],
 ];
 
+/// The xz origin and extent (cells) of a navigator's picture.
+fn frame(nav: &Navigator) -> ((f32, f32), f32, f32) {
+    if let Some(nm) = nav.cells() {
+        let cs = nm.settings.cell_size;
+        return (nm.origin, nm.nx as f32 * cs, nm.nz as f32 * cs);
+    }
+    let pm = nav.polys().expect("one of the two fidelities");
+    let (lo, hi): (Vec3, Vec3) = pm.bounds;
+    ((lo.x, lo.z), hi.x - lo.x, hi.z - lo.z)
+}
+
 /// A top-down picture (x to the right, z down, `px_per_m` pixels per metre): islands in distinct
-/// colours over `geometry` (triangle centres in grey, when given), a 1 m scale bar bottom-left.
-pub fn top_down(nm: &NavMesh, geometry: Option<&TriangleSoup>, px_per_m: f32) -> Rgb8 {
-    let cs = nm.settings.cell_size;
-    let (w, h) = ((nm.nx as f32 * cs * px_per_m).ceil() as u32 + 1, (nm.nz as f32 * cs * px_per_m).ceil() as u32 + 24);
+/// colours (physical: cells; habitat: polygons) over `geometry` (triangle centres in grey, when
+/// given), a 1 m scale bar bottom-left.
+pub fn top_down(nav: &Navigator, geometry: Option<&TriangleSoup>, px_per_m: f32) -> Rgb8 {
+    let (origin, wx, wz) = frame(nav);
+    let (w, h) = ((wx * px_per_m).ceil() as u32 + 1, (wz * px_per_m).ceil() as u32 + 24);
     let mut img = Rgb8::filled(w.max(64), h.max(64), [255, 255, 255]);
-    let to_px = |x: f32, z: f32| pixel_of(nm, px_per_m, x, z);
+    let to_px = |x: f32, z: f32| pixel_of(nav, px_per_m, x, z);
     if let Some(g) = geometry {
         for t in &g.triangles {
             let c = (g.positions[t[0] as usize] + g.positions[t[1] as usize] + g.positions[t[2] as usize]) / 3.0;
@@ -29,17 +42,41 @@ pub fn top_down(nm: &NavMesh, geometry: Option<&TriangleSoup>, px_per_m: f32) ->
             draw::put(&mut img, px, pz, [150, 150, 150]);
         }
     }
-    let span = (cs * px_per_m).ceil().max(1.0) as i64;
-    for (i, n) in nm.nodes.iter().enumerate() {
-        let (x0, z0) = to_px(nm.origin.0 + n.x as f32 * cs, nm.origin.1 + n.z as f32 * cs);
-        draw::fill_rect(&mut img, x0, z0, x0 + span, z0 + span, ISLAND[nm.island[i] as usize % ISLAND.len()]);
+    if let Some(nm) = nav.cells() {
+        let cs = nm.settings.cell_size;
+        let span = (cs * px_per_m).ceil().max(1.0) as i64;
+        for (i, n) in nm.nodes.iter().enumerate() {
+            let (x0, z0) = to_px(nm.origin.0 + n.x as f32 * cs, nm.origin.1 + n.z as f32 * cs);
+            draw::fill_rect(&mut img, x0, z0, x0 + span, z0 + span, ISLAND[nm.island[i] as usize % ISLAND.len()]);
+        }
+    }
+    if let Some(pm) = nav.polys() {
+        // Each pixel centre inside an enabled polygon takes its island's colour.
+        for (i, p) in pm.polys.iter().enumerate().filter(|(_, p)| p.enabled) {
+            let v = pm.poly_verts(i as u32);
+            let (x0, z0) = to_px(p.min.x, p.min.z);
+            let (x1, z1) = to_px(p.max.x, p.max.z);
+            for pz in z0..=z1 {
+                for px in x0..=x1 {
+                    let q = Vec3::new(
+                        origin.0 + (px as f32 + 0.5) / px_per_m,
+                        0.0,
+                        origin.1 + (pz as f32 + 0.5) / px_per_m,
+                    );
+                    if crate::habitat::mesh::point_in_polygon(q, &v) {
+                        draw::put(&mut img, px, pz, ISLAND[p.island as usize % ISLAND.len()]);
+                    }
+                }
+            }
+        }
     }
     let by = img.height as i64 - 10;
     draw::scale_bar(&mut img, 8, by, px_per_m as i64, [0, 0, 0]);
     img
 }
 
-/// The world point `(x, z)` as a pixel of [`top_down`]`(nm, _, px_per_m)`.
-pub fn pixel_of(nm: &NavMesh, px_per_m: f32, x: f32, z: f32) -> (i64, i64) {
-    (((x - nm.origin.0) * px_per_m) as i64, ((z - nm.origin.1) * px_per_m) as i64)
+/// The world point `(x, z)` as a pixel of [`top_down`]`(nav, _, px_per_m)`.
+pub fn pixel_of(nav: &Navigator, px_per_m: f32, x: f32, z: f32) -> (i64, i64) {
+    let (o, _, _) = frame(nav);
+    (((x - o.0) * px_per_m) as i64, ((z - o.1) * px_per_m) as i64)
 }

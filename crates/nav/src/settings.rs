@@ -5,12 +5,51 @@ use modnav_core::InputError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Habitat's NavMeshSettings.
+/// Which rules build and query the navmesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fidelity {
+    /// habitat-sim's: Recast's voxel rules (heights in whole cells, clearance, climb and radius
+    /// rounded to cells, chamfer erosion, watershed regions, small regions dropped) and Detour's
+    /// queries (nearest polygon, corridor + string pulling, `tryStep`). The evaluation default:
+    /// SR/SPL/DTG as habitat-sim reports them.
+    #[default]
+    Habitat,
+    /// modnav's exact rules: float heights, clearance and erosion measured exactly, any-angle
+    /// shortest paths; no path touches geometry (docs/navigation.md says when to use which).
+    Physical,
+}
+
+impl Fidelity {
+    /// `habitat` or `physical`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Fidelity::Habitat => "habitat",
+            Fidelity::Physical => "physical",
+        }
+    }
+}
+
+impl std::str::FromStr for Fidelity {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "habitat" => Ok(Fidelity::Habitat),
+            "physical" => Ok(Fidelity::Physical),
+            o => Err(format!("unknown fidelity `{o}` (expected habitat or physical)")),
+        }
+    }
+}
+
+/// Habitat's NavMeshSettings, plus the [`Fidelity`] of the rules applied to them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NavSettings {
+    /// Which rules build and query the navmesh (not a habitat-sim setting; `habitat` follows them).
+    #[serde(default)]
+    pub fidelity: Fidelity,
     /// XZ cell size (m).
     pub cell_size: f32,
-    /// Y cell size (m); modnav keeps float heights, so this only matters for the Recast oracle.
+    /// Y cell size (m): heights are whole cells in `habitat` fidelity; `physical` keeps float heights.
     pub cell_height: f32,
     /// Agent height (m): the clearance a navigable cell needs.
     pub agent_height: f32,
@@ -22,17 +61,17 @@ pub struct NavSettings {
     pub agent_max_slope: f32,
     /// Connected pieces with fewer than `region_min_size²` cells are dropped.
     pub region_min_size: f32,
-    /// Recast's region merge size (kept for the oracle; modnav does not partition regions).
+    /// Recast's region merge size (`habitat`; `physical` does not partition regions).
     pub region_merge_size: f32,
-    /// Recast polygonisation parameter (kept for the oracle).
+    /// Recast polygonisation parameter (`habitat` fidelity).
     pub edge_max_len: f32,
-    /// Recast polygonisation parameter (kept for the oracle).
+    /// Recast polygonisation parameter (`habitat` fidelity).
     pub edge_max_error: f32,
-    /// Recast polygonisation parameter (kept for the oracle).
+    /// Recast polygonisation parameter (`habitat` fidelity).
     pub verts_per_poly: f32,
-    /// Recast detail-mesh parameter (kept for the oracle).
+    /// Recast detail-mesh parameter (`habitat` fidelity).
     pub detail_sample_dist: f32,
-    /// Recast detail-mesh parameter (kept for the oracle).
+    /// Recast detail-mesh parameter (`habitat` fidelity).
     pub detail_sample_max_error: f32,
     /// Non-walkable spans within `agent_max_climb` above a walkable one become walkable (curbs).
     pub filter_low_hanging_obstacles: bool,
@@ -48,6 +87,7 @@ impl Default for NavSettings {
     /// habitat-sim's `NavMeshSettings::setDefaults`.
     fn default() -> Self {
         Self {
+            fidelity: Fidelity::Habitat,
             cell_size: 0.05,
             cell_height: 0.2,
             agent_height: 1.5,

@@ -101,7 +101,7 @@ fn oracle(a: (f32, f32), b: (f32, f32), rects: &[[f32; 4]], rho: f32) -> f64 {
 #[test]
 fn open_room_geodesic_is_euclidean() {
     let nav = room(-5.0, 5.0, -5.0, 5.0).nav(&settings());
-    assert_eq!(nav.mesh.num_islands(), 1);
+    assert_eq!(nav.num_islands(), 1);
     for (a, b) in [((-3.0, -2.0), (3.5, 2.5)), ((-4.0, 4.0), (4.0, -4.0)), ((0.1, 0.2), (0.3, -3.9))] {
         let (pa, pb) = (Vec3::new(a.0, 0.0, a.1), Vec3::new(b.0, 0.0, b.1));
         let g = nav.geodesic_distance(pa, pb);
@@ -144,10 +144,10 @@ fn rooms_without_a_door_are_two_islands_and_doorways_need_twice_the_radius() {
         .aabox([0.1, 0.0, -2.1], [4.0, 2.5, -2.0])
         .aabox([0.1, 0.0, 2.0], [4.0, 2.5, 2.1]);
     let nav = two.nav(&s);
-    assert_eq!(nav.mesh.num_islands(), 2);
+    assert_eq!(nav.num_islands(), 2);
     let (a, b) = (Vec3::new(-2.0, 0.0, 0.0), Vec3::new(2.0, 0.0, 0.0));
     assert!(nav.geodesic_distance(a, b).is_infinite());
-    assert_ne!(nav.mesh.island_of(a), nav.mesh.island_of(b));
+    assert_ne!(nav.island_of(a), nav.island_of(b));
     // One wall at x = 0 with a doorway of width w centred at z = 0.
     let with_door = |w: f32| {
         room(-4.0, 4.0, -2.0, 2.0)
@@ -180,7 +180,7 @@ fn steps_and_slopes() {
             .nav(&s)
     };
     let flat30 = slope(30.0);
-    assert_eq!(flat30.mesh.num_islands(), 1, "a 30° slope is walkable at 45° max slope");
+    assert_eq!(flat30.num_islands(), 1, "a 30° slope is walkable at 45° max slope");
     let run = 1.0 / 30f32.to_radians().tan();
     let g = flat30.geodesic_distance(Vec3::new(-2.0, 0.0, 0.0), Vec3::new(run + 2.0, 1.0, 0.0));
     // 3-D length: 2 m flat, the ramp (2 m along its surface), 2 m flat.
@@ -204,20 +204,20 @@ fn table_top_too_low_to_stand_under_is_not_navigable_and_snap_semantics() {
         .aabox([-1.0, 0.0, 0.45], [-0.95, 0.71, 0.5])
         .aabox([0.95, 0.0, 0.45], [1.0, 0.71, 0.5])
         .nav(&s);
-    assert!(!nav.mesh.is_navigable(Vec3::new(0.0, 0.0, 0.0)), "under the table: 0.71 m < 0.88 m clearance");
-    assert!(!nav.mesh.is_navigable(Vec3::new(0.0, 0.75, 0.0)), "the table top is too small once eroded");
-    assert!(nav.mesh.is_navigable(Vec3::new(2.0, 0.0, 2.0)));
-    assert!(nav.mesh.is_navigable(Vec3::new(2.0, 0.4, 2.0)), "0.4 m above the floor snaps within 0.5 m");
-    assert!(!nav.mesh.is_navigable(Vec3::new(2.0, 0.6, 2.0)));
-    assert!(nav.mesh.snap_point(Vec3::new(f32::NAN, 0.0, 0.0)).is_none());
-    assert!(nav.mesh.snap_point(Vec3::new(100.0, 0.0, 0.0)).is_none());
+    assert!(!nav.is_navigable(Vec3::new(0.0, 0.0, 0.0)), "under the table: 0.71 m < 0.88 m clearance");
+    assert!(!nav.is_navigable(Vec3::new(0.0, 0.75, 0.0)), "the table top is too small once eroded");
+    assert!(nav.is_navigable(Vec3::new(2.0, 0.0, 2.0)));
+    assert!(nav.is_navigable(Vec3::new(2.0, 0.4, 2.0)), "0.4 m above the floor snaps within 0.5 m");
+    assert!(!nav.is_navigable(Vec3::new(2.0, 0.6, 2.0)));
+    assert!(nav.snap_point(Vec3::new(f32::NAN, 0.0, 0.0)).is_none());
+    assert!(nav.snap_point(Vec3::new(100.0, 0.0, 0.0)).is_none());
     assert!(nav.geodesic_distance(Vec3::new(100.0, 0.0, 0.0), Vec3::new(2.0, 0.0, 2.0)).is_infinite());
     // try_step without sliding stops at the boundary; with sliding it moves along the wall.
     let from = Vec3::new(2.5, 0.0, 0.0);
     let to = Vec3::new(3.5, 0.0, 0.5);
-    let stop = nav.mesh.try_step(from, to, false);
+    let stop = nav.try_step(from, to, false);
     assert!(stop.x < 2.81 && stop.x > 2.7, "{stop:?}");
-    let slide = nav.mesh.try_step(from, to, true);
+    let slide = nav.try_step(from, to, true);
     assert!(slide.z > stop.z, "{slide:?} vs {stop:?}");
 }
 
@@ -242,13 +242,13 @@ fn distance_to_closest_obstacle_is_the_wall_distance_less_the_radius() {
     // Point 0.4 / 0.7 / 1.0 m from the east wall (x = 5), far from the others.
     for d in [0.4f32, 0.7, 1.0] {
         let p = Vec3::new(5.0 - d, 0.0, 0.3);
-        let c = nav.mesh.distance_to_closest_obstacle(p, 2.0);
+        let c = nav.distance_to_closest_obstacle(p, 2.0);
         // The surface ends one agent radius (rounded up to whole cells) from the wall.
         assert!((c - (d - s.agent_radius)).abs() <= s.cell_size + 0.03, "d {d}: {c}");
     }
     // In the middle nothing is within the search radius.
-    assert_eq!(nav.mesh.distance_to_closest_obstacle(Vec3::new(0.0, 0.0, 0.0), 2.0), 2.0);
+    assert_eq!(nav.distance_to_closest_obstacle(Vec3::new(0.0, 0.0, 0.0), 2.0), 2.0);
     // A corner: both walls 0.5 m away → the surface edges ≈ 0.5 − r away.
-    let c = nav.mesh.distance_to_closest_obstacle(Vec3::new(4.5, 0.0, 4.5), 2.0);
+    let c = nav.distance_to_closest_obstacle(Vec3::new(4.5, 0.0, 4.5), 2.0);
     assert!((c - (0.5 - s.agent_radius)).abs() <= s.cell_size + 0.03, "{c}");
 }

@@ -25,8 +25,8 @@ fn every_room_on_both_floors_is_reachable_through_doors_and_the_ramp() {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
-        let inside = (0..nav.mesh.nodes.len() as u32).find(|&i| {
-            let p = nav.mesh.node_point(i);
+        let inside = (0..nav.cells().unwrap().nodes.len() as u32).find(|&i| {
+            let p = nav.cells().unwrap().node_point(i);
             p.x > lo.x + 0.3
                 && p.x < hi.x - 0.3
                 && p.z > lo.z + 0.3
@@ -34,7 +34,7 @@ fn every_room_on_both_floors_is_reachable_through_doors_and_the_ramp() {
                 && (p.y - region.floor_height).abs() < 0.05
         });
         let i = inside.unwrap_or_else(|| panic!("no navigable cell in {}", region.name));
-        islands.insert(nav.mesh.island[i as usize]);
+        islands.insert(nav.cells().unwrap().island[i as usize]);
     }
     assert_eq!(islands.len(), 1, "rooms on {} islands", islands.len());
     // Upstairs from downstairs: the geodesic climbs the ramp (longer than the straight line and
@@ -42,8 +42,8 @@ fn every_room_on_both_floors_is_reachable_through_doors_and_the_ramp() {
     let down = scene.regions.iter().find(|r| r.floor_height < 0.1).unwrap();
     let up = scene.regions.iter().find(|r| r.floor_height > 2.7).unwrap();
     let c = |r: &modnav_scene::Region| r.poly_loop.iter().fold(Vec3::ZERO, |a, p| a + *p) / 4.0;
-    let a = nav.mesh.snap_point(c(down)).unwrap();
-    let b = nav.mesh.snap_point(c(up)).unwrap();
+    let a = nav.snap_point(c(down)).unwrap();
+    let b = nav.snap_point(c(up)).unwrap();
     let path = nav.find_path(a, b);
     assert!(path.length.is_finite() && path.length > (b - a).length() + 1.0, "{} vs {}", path.length, (b - a).length());
     // The path runs through the corridor north of the rooms (z < 0), where the ramp is.
@@ -56,16 +56,16 @@ fn random_points_are_deterministic_navigable_and_multi_goal_is_the_minimum() {
     let draw = |seed| {
         let mut rng = Rng::new(seed);
         // The largest island (island 0): beds and sofas large enough to stand on are islands too.
-        (0..50).map(|_| nav.mesh.random_navigable_point(&mut rng, Some(0)).unwrap()).collect::<Vec<_>>()
+        (0..50).map(|_| nav.random_navigable_point(&mut rng, Some(0)).unwrap()).collect::<Vec<_>>()
     };
     let (a, b) = (draw(9), draw(9));
     assert_eq!(a, b);
     assert_ne!(a, draw(10));
-    assert!(a.iter().all(|p| nav.mesh.is_navigable(*p)));
+    assert!(a.iter().all(|p| nav.is_navigable(*p)));
     let mut rng = Rng::new(1);
-    let anywhere: Vec<Vec3> = (0..200).map(|_| nav.mesh.random_navigable_point(&mut rng, None).unwrap()).collect();
-    assert!(anywhere.iter().all(|p| nav.mesh.is_navigable(*p)));
-    assert!(a.iter().all(|p| nav.mesh.island_of(*p) == Some(0)));
+    let anywhere: Vec<Vec3> = (0..200).map(|_| nav.random_navigable_point(&mut rng, None).unwrap()).collect();
+    assert!(anywhere.iter().all(|p| nav.is_navigable(*p)));
+    assert!(a.iter().all(|p| nav.island_of(*p) == Some(0)));
     // Multi-goal distance = min over single-goal distances.
     let start = a[0];
     let goals = &a[1..30];

@@ -23,9 +23,9 @@ fn generated_apartments_agree_with_recast() {
         let (poly, detail) = recast(&soup.positions, &soup.triangles, &s);
         let ours = Navigator::new(NavMesh::build(&soup, &s).unwrap());
         let polys = polygons_xz(&poly);
-        let (ra, oa) = (area(&polys), ours.mesh.area());
+        let (ra, oa) = (area(&polys), ours.area());
         assert_eq!(
-            ours.mesh.num_islands(),
+            ours.num_islands(),
             islands(&poly),
             "seed {seed}: island count (Recast {} polygons)",
             poly.polygon_count()
@@ -43,7 +43,7 @@ fn generated_apartments_agree_with_recast() {
         }
         eprintln!(
             "seed {seed}: islands {}, area {oa:.2} vs {ra:.2} m², worst geodesic error {:.2} %",
-            ours.mesh.num_islands(),
+            ours.num_islands(),
             worst * 100.0
         );
     }

@@ -41,10 +41,10 @@ impl PlanSpace for NavSpace<'_> {
         self.nav.geodesic_distance_to_any(p, self.goals)
     }
     fn try_step(&self, from: Vec3, to: Vec3) -> Vec3 {
-        self.nav.mesh.try_step(from, to, self.sliding)
+        self.nav.try_step(from, to, self.sliding)
     }
     fn clearance(&self, p: Vec3, max: f32) -> f32 {
-        self.nav.mesh.distance_to_closest_obstacle(p, max)
+        self.nav.distance_to_closest_obstacle(p, max)
     }
 }
 
@@ -197,8 +197,10 @@ pub struct GreedyFollower {
     pub thrashing_threshold: usize,
     /// When no primitive beats the collision floor (habitat's ERROR, which habitat-lab's
     /// `ShortestPathFollower` turns into STOP), take the best primitive anyway. Off by default
-    /// (habitat's behaviour); the oracle agent turns it on to escape wall-hugging dead ends.
+    /// (habitat's behaviour); the `physical` oracle turns it on to escape wall-hugging dead ends.
     pub escape_on_error: bool,
+    /// habitat-sim's exact `GreedyFollower` (see [`GreedyFollower::habitat`]).
+    pub habitat: bool,
     history: VecDeque<Action>,
     committed: VecDeque<Action>,
 }
@@ -216,9 +218,20 @@ impl GreedyFollower {
             fix_thrashing: true,
             thrashing_threshold: 16,
             escape_on_error: false,
+            habitat: false,
             history: VecDeque::new(),
             committed: VecDeque::new(),
         }
+    }
+
+    /// habitat-sim's `GreedyFollower` as it is, quirks included: the turn loop runs while the
+    /// **f32-accumulated** angle is below π (six 30° turns sum to just under π, so n = 0..6 and a
+    /// full half turn is tried), each dummy turns once more per iteration (rotations composed, not
+    /// recomputed), an unreachable step scores −∞, a committed thrash primitive is popped **before**
+    /// the goal test, and an ERROR is returned as `None` (habitat-lab's `ShortestPathFollower`
+    /// answers STOP).
+    pub fn habitat(goal_radius: f32, forward: f32, turn_deg: f32) -> Self {
+        Self { turn: (turn_deg as f64).to_radians() as f32, habitat: true, ..Self::new(goal_radius, forward, turn_deg) }
     }
 
     /// Forgets the action history (call at each episode start).
@@ -249,7 +262,57 @@ impl GreedyFollower {
         self.search(space, position, rotation, -self.collision_cost)
     }
 
+    /// habitat-sim's `nextBestPrimAlong` after its two tests (unreachable, goal reached).
+    fn search_habitat(
+        &self,
+        space: &dyn PlanSpace,
+        position: Vec3,
+        rotation: Quat,
+        before: f32,
+    ) -> Option<Vec<Action>> {
+        let mut best = -self.collision_cost;
+        let mut best_prim = None;
+        let (mut left, mut right) = ((position, rotation), (position, rotation));
+        let turn = |(p, q): (Vec3, Quat), sign: f32| -> (Vec3, Quat) {
+            let q = (q * Quat::from_rotation_y(sign * self.turn)).normalize();
+            // Turns go through the step filter too (habitat snaps the height).
+            (space.try_step(p, p), q)
+        };
+        let (mut angle, mut n) = (0.0f32, 0usize);
+        while angle < std::f32::consts::PI {
+            for ((p, q), action) in [(left, Action::TurnLeft), (right, Action::TurnRight)] {
+                let to = p + q * Vec3::new(0.0, 0.0, -self.forward);
+                let end = space.try_step(p, to);
+                let collided = (end - p).length_squared() + 1e-5 < (to - p).length_squared();
+                let mut reward = (before - space.distance(end)) / self.forward - 0.0125 * n as f32;
+                if collided {
+                    reward -= self.collision_cost;
+                }
+                if space.clearance(end, 1.1 * self.close_distance) < self.close_distance {
+                    reward -= self.close_cost;
+                }
+                if reward > best {
+                    best = reward;
+                    let mut prim = vec![action; n];
+                    prim.push(Action::MoveForward);
+                    best_prim = Some(prim);
+                }
+            }
+            if best > 0.99 {
+                break;
+            }
+            left = turn(left, 1.0);
+            right = turn(right, -1.0);
+            angle += self.turn;
+            n += 1;
+        }
+        best_prim
+    }
+
     fn search(&self, space: &dyn PlanSpace, position: Vec3, rotation: Quat, floor: f32) -> Option<Vec<Action>> {
+        if self.habitat {
+            return self.search_habitat(space, position, rotation, space.distance(position));
+        }
         let before = space.distance(position);
         let mut best = floor;
         let mut best_prim = None;
@@ -291,6 +354,9 @@ impl GreedyFollower {
     /// The next action towards the goal of `space`; `None` on error (goal unreachable, or no
     /// primitive makes progress), which habitat-lab's `ShortestPathFollower` turns into STOP.
     pub fn next_action(&mut self, space: &dyn PlanSpace, position: Vec3, rotation: Quat) -> Option<Action> {
+        if self.habitat {
+            return self.next_action_habitat(space, position, rotation);
+        }
         let d = space.distance(position);
         if !d.is_finite() {
             return None;
@@ -307,6 +373,30 @@ impl GreedyFollower {
             None if self.escape_on_error => self.search(space, position, rotation, f32::NEG_INFINITY)?,
             None => return None,
         };
+        if self.fix_thrashing && self.thrashing() {
+            self.committed = prim.iter().skip(1).copied().collect();
+        }
+        Some(self.push(prim[0]))
+    }
+}
+
+impl GreedyFollower {
+    /// habitat-sim's `nextActionAlong`: a committed thrash primitive is replayed first; then the
+    /// unreachable (ERROR) and goal (STOP) tests; then the best primitive.
+    fn next_action_habitat(&mut self, space: &dyn PlanSpace, position: Vec3, rotation: Quat) -> Option<Action> {
+        if self.fix_thrashing {
+            if let Some(a) = self.committed.pop_front() {
+                return Some(self.push(a));
+            }
+        }
+        let d = space.distance(position);
+        if d == f32::INFINITY {
+            return None;
+        }
+        if d < self.goal_radius {
+            return Some(self.push(Action::Stop));
+        }
+        let prim = self.search_habitat(space, position, rotation, d)?;
         if self.fix_thrashing && self.thrashing() {
             self.committed = prim.iter().skip(1).copied().collect();
         }
@@ -365,5 +455,158 @@ mod tests {
             assert!(steps < 500, "no progress at {p:?}");
         }
         assert!((p - goal).length() < 0.5, "{p:?}");
+    }
+
+    /// An open plane: the goal's straight-line distance (or infinity), free steps, clearance ∞;
+    /// after `switch` distance queries the goal jumps to `later` (to see what is planned when).
+    struct Plane {
+        goal: Option<Vec3>,
+        later: Option<Vec3>,
+        switch: usize,
+        calls: std::cell::Cell<usize>,
+    }
+
+    impl Plane {
+        fn to(goal: Vec3) -> Self {
+            Plane { goal: Some(goal), later: None, switch: usize::MAX, calls: Default::default() }
+        }
+    }
+
+    impl PlanSpace for Plane {
+        fn distance(&self, p: Vec3) -> f32 {
+            self.calls.set(self.calls.get() + 1);
+            let g = if self.calls.get() > self.switch { self.later } else { self.goal };
+            g.map_or(f32::INFINITY, |g| (g - p).length())
+        }
+        fn try_step(&self, _from: Vec3, to: Vec3) -> Vec3 {
+            to
+        }
+        fn clearance(&self, _p: Vec3, max: f32) -> f32 {
+            max
+        }
+    }
+
+    /// Runs the follower, applying its actions (habitat's 0.25 m forward, 30° turns), until STOP,
+    /// an error or `limit` actions; returns the actions as letters (F, L, R, S; E for an error).
+    fn drive(f: &mut GreedyFollower, space: &Plane, limit: usize) -> String {
+        let (mut p, mut q, mut out) = (Vec3::ZERO, Quat::IDENTITY, String::new());
+        for _ in 0..limit {
+            match f.next_action(space, p, q) {
+                None => return out + "E",
+                Some(Action::Stop) => return out + "S",
+                Some(Action::MoveForward) => {
+                    out.push('F');
+                    p += q * Vec3::new(0.0, 0.0, -0.25);
+                }
+                Some(Action::TurnLeft) => {
+                    out.push('L');
+                    q = (q * Quat::from_rotation_y(30f32.to_radians())).normalize();
+                }
+                Some(Action::TurnRight) => {
+                    out.push('R');
+                    q = (q * Quat::from_rotation_y(-30f32.to_radians())).normalize();
+                }
+                Some(a) => panic!("unexpected {a:?}"),
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn habitat_follower_corridor_and_corner_by_hand() {
+        // Goal 2 m straight ahead: F scores (2 − 1.75)/0.25 = 1.0 > 0.99 at n = 0 every time;
+        // after 8 steps the distance is 0 < 0.2: STOP.
+        let mut f = GreedyFollower::habitat(0.2, 0.25, 30.0);
+        assert_eq!(drive(&mut f, &Plane::to(Vec3::new(0.0, 0.0, -2.0)), 50), "FFFFFFFFS");
+        // Goal 2 m to the right: from heading 0 the best is R×3+F (1.0 − 0.0375 = 0.9625; R×2+F
+        // 0.823, R×4+F 0.798); then R×2+F (0.975); then R+F (0.9875, not above 0.99, so the loop
+        // goes on, nothing beats it); then F alone (1.0).
+        let mut f = GreedyFollower::habitat(0.2, 0.25, 30.0);
+        assert_eq!(drive(&mut f, &Plane::to(Vec3::new(2.0, 0.0, 0.0)), 50), "RRRFFFFFFFFS");
+    }
+
+    #[test]
+    fn habitat_follower_tries_the_half_turn() {
+        // Goal 1 m behind. Heading 0: F scores −1; only n = 6 (180°, reachable because six f32
+        // 30° steps sum to just under π) scores 1 − 0.075 = 0.925, left and right alike: LEFT wins
+        // the tie (strict >). Then the goal is 150° to the left: L×5+F … six left turns, F×4, STOP.
+        let mut f = GreedyFollower::habitat(0.2, 0.25, 30.0);
+        assert_eq!(drive(&mut f, &Plane::to(Vec3::new(0.0, 0.0, 1.0)), 60), "LLLLLLFFFFS");
+        // modnav's own follower stops the loop at n·30° < 180° (n ≤ 5): its first plan is L×5+F.
+        let own = GreedyFollower::new(0.2, 0.25, 30.0);
+        let plan = own.best_primitive(&Plane::to(Vec3::new(0.0, 0.0, 1.0)), Vec3::ZERO, Quat::IDENTITY).unwrap();
+        assert_eq!(plan, [vec![Action::TurnLeft; 5], vec![Action::MoveForward]].concat());
+    }
+
+    /// A goal 2 m from the origin that swings between 30° left (odd decisions) and 30° right of
+    /// −Z (even ones); from decision `collapse + 1` on it sits on the agent.
+    struct Swing {
+        calls: std::cell::Cell<usize>,
+        collapse: usize,
+    }
+
+    impl PlanSpace for Swing {
+        fn distance(&self, p: Vec3) -> f32 {
+            let c = self.calls.get();
+            if c > self.collapse {
+                return 0.0;
+            }
+            let yaw = if c % 2 == 1 { 30f32 } else { -30f32 }.to_radians();
+            let goal = Vec3::new(-yaw.sin(), 0.0, -yaw.cos()) * 2.0;
+            (goal - p).length()
+        }
+        fn try_step(&self, _from: Vec3, to: Vec3) -> Vec3 {
+            to
+        }
+        fn clearance(&self, _p: Vec3, max: f32) -> f32 {
+            max
+        }
+    }
+
+    fn swing(f: &mut GreedyFollower, collapse: usize, limit: usize) -> String {
+        let space = Swing { calls: Default::default(), collapse };
+        let (mut p, mut q, mut out) = (Vec3::ZERO, Quat::IDENTITY, String::new());
+        for _ in 0..limit {
+            space.calls.set(space.calls.get() + 1);
+            match f.next_action(&space, p, q) {
+                Some(Action::Stop) => return out + "S",
+                Some(Action::MoveForward) => {
+                    out.push('F');
+                    p += q * Vec3::new(0.0, 0.0, -0.25);
+                }
+                Some(Action::TurnLeft) => {
+                    out.push('L');
+                    q = (q * Quat::from_rotation_y(30f32.to_radians())).normalize();
+                }
+                Some(Action::TurnRight) => {
+                    out.push('R');
+                    q = (q * Quat::from_rotation_y(-30f32.to_radians())).normalize();
+                }
+                a => panic!("unexpected {a:?}"),
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn habitat_follower_thrash_fix_commits_and_replays_before_the_goal_test() {
+        // Heading 0, goal 30° left: L+F scores 1 − 0.0125 = 0.9875 (F alone 0.8485): LEFT. Heading
+        // 30°, goal 30° right of −Z: R×2+F 0.975 beats R+F 0.836 and F 0.45: RIGHT. Sixteen
+        // alternating turns; the 17th plan (L+F) is committed whole: L, then F replayed unplanned.
+        let mut f = GreedyFollower::habitat(0.2, 0.25, 30.0);
+        assert_eq!(swing(&mut f, usize::MAX, 18), format!("{}LF", "LR".repeat(8)));
+        // The goal reaches the agent right after the commit: habitat-sim replays the committed F
+        // before its goal test, then stops; modnav's own follower tests the goal first.
+        let mut f = GreedyFollower::habitat(0.2, 0.25, 30.0);
+        assert_eq!(swing(&mut f, 17, 30), format!("{}LFS", "LR".repeat(8)));
+        let mut own = GreedyFollower::new(0.2, 0.25, 30.0);
+        assert_eq!(swing(&mut own, 17, 30), format!("{}LS", "LR".repeat(8)));
+    }
+
+    #[test]
+    fn habitat_follower_errors_on_an_unreachable_goal() {
+        let mut f = GreedyFollower::habitat(0.2, 0.25, 30.0);
+        let nowhere = Plane { goal: None, later: None, switch: usize::MAX, calls: Default::default() };
+        assert_eq!(drive(&mut f, &nowhere, 5), "E");
     }
 }

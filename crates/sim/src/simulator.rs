@@ -143,7 +143,7 @@ impl Simulator {
             Action::MoveForward => {
                 let from = self.state.position;
                 let to = from + self.state.rotation * Vec3::new(0.0, 0.0, -c.forward_step);
-                let filtered = self.nav.mesh.try_step(from, to, c.allow_sliding);
+                let filtered = self.nav.try_step(from, to, c.allow_sliding);
                 self.state.position = filtered;
                 (filtered - from).length_squared() + COLLISION_EPS < (to - from).length_squared()
             }
@@ -151,6 +151,12 @@ impl Simulator {
                 let sign = if action == Action::TurnLeft { 1.0 } else { -1.0 };
                 let q = Quat::from_rotation_y(sign * c.turn_angle_deg.to_radians());
                 self.state.rotation = (self.state.rotation * q).normalize();
+                // habitat-sim runs the step filter on every body action: a turn re-snaps the
+                // agent onto the navmesh (its height), and never collides.
+                if self.nav.fidelity() == modnav_nav::Fidelity::Habitat {
+                    let p = self.state.position;
+                    self.state.position = self.nav.try_step(p, p, c.allow_sliding);
+                }
                 false
             }
             Action::LookUp | Action::LookDown => {

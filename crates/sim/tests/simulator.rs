@@ -19,8 +19,8 @@ fn sim(seed: u64, floors: u32) -> Simulator {
 /// A start with at least 1 m of clearance ahead (−Z), found by probing seeded points.
 fn open_start(s: &Simulator, rng: &mut Rng) -> Vec3 {
     loop {
-        let p = s.nav.mesh.random_navigable_point(rng, Some(0)).unwrap();
-        if s.nav.mesh.try_step(p, p + Vec3::new(0.0, 0.0, -1.0), false).distance(p) > 0.999 {
+        let p = s.nav.random_navigable_point(rng, Some(0)).unwrap();
+        if s.nav.try_step(p, p + Vec3::new(0.0, 0.0, -1.0), false).distance(p) > 0.999 {
             return p;
         }
     }
@@ -70,7 +70,7 @@ fn walking_into_a_wall_collides_and_stops_at_the_boundary() {
             let moved = o.state.position - before;
             assert!(moved.length() < 0.25 - 1e-3);
             assert!(moved.x.abs() < 1e-4, "no sliding: {moved:?}");
-            assert!(s.nav.mesh.is_navigable(o.state.position));
+            assert!(s.nav.is_navigable(o.state.position));
             collided_at = Some(i);
             break;
         }
@@ -85,8 +85,8 @@ fn oracle_follower_reaches_pointgoal_targets() {
         let mut rng = Rng::stream(seed, "pointgoal");
         let (mut reached, mut total) = (0, 0);
         while total < 40 {
-            let a = s.nav.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
-            let b = s.nav.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
+            let a = s.nav.random_navigable_point(&mut rng, Some(0)).unwrap();
+            let b = s.nav.random_navigable_point(&mut rng, Some(0)).unwrap();
             let g = s.nav.geodesic_distance(a, b);
             if !(1.0..30.0).contains(&g) {
                 continue;

@@ -112,8 +112,8 @@ pub fn geodesic_paths(
     let mut rng = Rng::new(seed);
     let mut out = Vec::with_capacity(n);
     while out.len() < n {
-        let a = ours.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
-        let b = ours.mesh.random_navigable_point(&mut rng, Some(0)).unwrap();
+        let a = ours.random_navigable_point(&mut rng, Some(0)).unwrap();
+        let b = ours.random_navigable_point(&mut rng, Some(0)).unwrap();
         let (a2, b2) = (Vec2::new(a.x, a.z), Vec2::new(b.x, b.z));
         if !mesh.point_in_mesh(a2) || !mesh.point_in_mesh(b2) || (a2 - b2).length() < 1.0 {
             continue;

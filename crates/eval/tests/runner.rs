@@ -168,15 +168,18 @@ fn detour_agrees(f: &Fixture, ds: &ObjectNavDataset, results: &[EpisodeResult], 
             let soup = scene.collision_triangles(true);
             detour::Detour::build(&soup.positions, &soup.triangles, &NavSettings::objectnav())
         });
-        let vps = e.view_point_positions();
-        let geo =
-            |p: glam::Vec3| vps.iter().filter_map(|v| d.geodesic(p, *v).map(|g| g.1)).fold(f32::INFINITY, f32::min);
-        let d0 = geo(e.episode.start_position()) as f64;
         let end = glam::Vec3::from(r.final_position.expect("a final position"));
-        let dt = geo(end) as f64;
-        let success = r.stop_called == Some(true) && dt < 0.1;
+        let (success, e_spl, dt) = detour::compare::episode_metrics(
+            d,
+            e.episode.start_position(),
+            end,
+            &e.view_point_positions(),
+            r.stop_called == Some(true),
+            r.path_length,
+            0.1,
+        );
         sr += success as u8 as f64;
-        spl += if success { d0 / d0.max(r.path_length) } else { 0.0 };
+        spl += e_spl;
         dtg += dt;
         n += 1;
     }

@@ -1,18 +1,17 @@
 //! The `habitat` fidelity against the real Recast/Detour (C++, `recastnavigation-sys`, driven as
 //! habitat-sim's `PathFinder` drives it; `detour/`): the same polygon mesh, plan area, islands,
 //! reachability and geodesics of random pairs, and `tryStep` end points next to walls and
-//! furniture, on generated apartments (one and two floors, ramps included).
+//! furniture, on generated apartments (one and two floors, ramps included) and the render
+//! benchmark's rooms (~100k and ~1M triangles).
 
 mod detour;
 
-use detour::Detour;
+use detour::{compare, Detour};
 use glam::Vec3;
-use modnav_core::Rng;
 use modnav_nav::{NavSettings, Navigator};
 
 struct Case {
     name: String,
-    soup: modnav_nav::TriangleSoup,
     ours: Navigator,
     theirs: Detour,
 }
@@ -29,7 +28,7 @@ fn apartment(seed: u64, floors: u32) -> Case {
     let soup = scene.collision_triangles(s.include_static_objects);
     let ours = Navigator::build(&soup, &s).unwrap();
     let theirs = Detour::build(&soup.positions, &soup.triangles, &s);
-    Case { name: format!("apartment seed {seed}, {floors} floor(s)"), soup, ours, theirs }
+    Case { name: format!("apartment seed {seed}, {floors} floor(s)"), ours, theirs }
 }
 
 /// The polygon meshes are the same: every polygon of Recast's (as world vertex sets) exists in
@@ -64,51 +63,35 @@ fn same_polygons(c: &Case) {
     }
 }
 
-fn pairs(c: &Case, seed: u64, n: usize) -> Vec<(Vec3, Vec3)> {
-    let mut rng = Rng::new(seed);
-    (0..n)
-        .map(|_| {
-            let a = c.ours.random_navigable_point(&mut rng, None).unwrap();
-            let b = c.ours.random_navigable_point(&mut rng, None).unwrap();
-            (a, b)
-        })
-        .collect()
+/// The acceptance of the `habitat` fidelity on one scene: plan area within 2 %, the same islands
+/// of at least 1 m², the same reachability of 200 random pairs, geodesics within 2 % (mean) and
+/// 5 % (p95); then, with `steps`, every `try_step` end within 1 cm of habitat-sim's.
+fn acceptance(c: &Case, seed: u64, steps: usize) {
+    same_polygons(c);
+    let pairs = compare::random_pairs(&c.ours, seed, 200);
+    let steps = compare::wall_steps(&c.ours, seed + 1, steps);
+    let r = compare::compare(&c.ours, &c.theirs, &pairs, &steps);
+    eprintln!(
+        "{}: plan area {:.2} vs {:.2} m², islands {} vs {}, {} pairs ({} disagree), geodesic error mean {:.4} %, p95 {:.4} %, worst {:.4} %; {} steps ({} blocked or slid), worst {:.2e} m",
+        c.name, r.plan_area.0, r.plan_area.1, r.islands.0, r.islands.1, r.pairs, r.reach_disagree,
+        100.0 * r.geo_mean(), 100.0 * r.geo_p95(), 100.0 * r.geo_worst(), r.steps, r.blocked, r.step_worst()
+    );
+    assert!((r.plan_area.0 - r.plan_area.1).abs() <= 0.02 * r.plan_area.1, "{}: plan area {:?}", c.name, r.plan_area);
+    assert_eq!(r.islands.0, r.islands.1, "{}: islands ≥ 1 m²", c.name);
+    assert_eq!(r.reach_disagree, 0, "{}: reachability of random pairs", c.name);
+    assert!(r.geo_errors.len() > 150, "{}: only {} pairs measured", c.name, r.geo_errors.len());
+    assert!(r.geo_mean() < 0.02 && r.geo_p95() < 0.05, "{}: mean {}, p95 {}", c.name, r.geo_mean(), r.geo_p95());
+    assert_eq!(r.steps, steps.len());
+    assert_eq!(r.steps_within(0.01), r.steps, "{}: steps beyond 1 cm, worst {} m", c.name, r.step_worst());
+    if r.steps >= 1000 {
+        assert!(r.blocked > 100, "{}: the steps must test walls: only {} were blocked", c.name, r.blocked);
+    }
 }
 
 #[test]
 fn generated_apartments_match_recast_and_detour() {
     for (seed, floors) in [(0u64, 1u32), (1, 1), (3, 2)] {
-        let c = apartment(seed, floors);
-        same_polygons(&c);
-        // Plan area and islands of at least 1 m².
-        let (oa, ta) = (c.ours.area(), c.theirs.plan_area());
-        assert!((oa - ta).abs() <= 0.02 * ta, "{}: plan area {oa} vs Detour {ta}", c.name);
-        let big = |v: Vec<f32>| v.into_iter().filter(|a| *a >= 1.0).count();
-        assert_eq!(big(c.ours.island_plan_areas()), big(c.theirs.island_plan_areas()), "{}: islands ≥ 1 m²", c.name);
-        // Reachability and geodesics of 200 random pairs.
-        let mut errs = Vec::new();
-        for (a, b) in pairs(&c, seed + 11, 200) {
-            let ours = c.ours.find_path(a, b);
-            let theirs = c.theirs.geodesic(a, b);
-            assert_eq!(ours.length.is_finite(), theirs.is_some(), "{}: reachability {a} → {b}", c.name);
-            if let Some((_, t)) = theirs {
-                if t > 0.0 {
-                    errs.push((ours.length - t).abs() / t);
-                }
-            }
-        }
-        errs.sort_by(f32::total_cmp);
-        let mean = errs.iter().sum::<f32>() / errs.len() as f32;
-        let p95 = errs[(errs.len() * 95 / 100).min(errs.len() - 1)];
-        eprintln!(
-            "{}: {} pairs, geodesic error mean {:.4} %, p95 {:.4} %",
-            c.name,
-            errs.len(),
-            100.0 * mean,
-            100.0 * p95
-        );
-        assert!(mean < 0.02 && p95 < 0.05, "{}: mean {mean}, p95 {p95}", c.name);
-        let _ = &c.soup;
+        acceptance(&apartment(seed, floors), seed + 11, 200);
     }
 }
 
@@ -118,26 +101,25 @@ fn generated_apartments_match_recast_and_detour() {
 #[test]
 fn try_step_ends_where_habitat_sims_does() {
     let c = apartment(2, 1);
-    let mut rng = Rng::new(5);
-    let (mut n, mut blocked, mut worst) = (0, 0, 0f32);
-    while n < 1000 {
-        let a = c.ours.random_navigable_point(&mut rng, None).unwrap();
-        if c.ours.distance_to_closest_obstacle(a, 2.0) > 0.5 {
-            continue;
-        }
-        let yaw = rng.f32() * std::f32::consts::TAU;
-        let b = a + Vec3::new(-yaw.sin(), 0.0, -yaw.cos()) * 0.25;
-        let sliding = n % 2 == 0;
-        let ours = c.ours.try_step(a, b, sliding);
-        let theirs = c.theirs.try_step(a, b, sliding);
-        let d = ours.distance(theirs);
-        worst = worst.max(d);
-        assert!(d < 0.01, "step {n} from {a} to {b} (sliding {sliding}): {ours} vs Detour {theirs}");
-        if (theirs - a).length_squared() + 1e-5 < (b - a).length_squared() {
-            blocked += 1;
-        }
-        n += 1;
+    let steps = compare::wall_steps(&c.ours, 5, 1000);
+    assert_eq!(steps.len(), 1000);
+    let r = compare::compare(&c.ours, &c.theirs, &[], &steps);
+    eprintln!("1000 steps ({} blocked or slid): worst difference {:.2e} m", r.blocked, r.step_worst());
+    assert_eq!(r.steps_within(0.01), 1000, "worst {} m", r.step_worst());
+    assert!(r.blocked > 100, "the steps must test walls: only {} were blocked", r.blocked);
+}
+
+/// The render benchmark's rooms (`scripts/make_perf_scenes.py`: 20 m × 20 m, 300 and 600
+/// furniture and clutter objects, ~100k and ~1M triangles), with the apartments' acceptance.
+#[test]
+fn perf_rooms_match_recast_and_detour() {
+    let Some(dir) = modnav_testkit::perf_scenes() else { return };
+    for file in ["room_100k.obj", "room_1m.obj"] {
+        let scene = modnav_scene::load_scene(&dir.join(file), None).unwrap();
+        let s = NavSettings::objectnav();
+        let soup = scene.collision_triangles(s.include_static_objects);
+        let ours = Navigator::build(&soup, &s).unwrap();
+        let theirs = Detour::build(&soup.positions, &soup.triangles, &s);
+        acceptance(&Case { name: file.into(), ours, theirs }, 7, 200);
     }
-    eprintln!("1000 steps ({blocked} blocked or slid): worst difference {:.2e} m", worst);
-    assert!(blocked > 100, "the steps must test walls: only {blocked} were blocked");
 }

@@ -12,9 +12,10 @@
 //! say; erosion by the radius; watershed regions; a single tile.
 
 use super::mesh::{Poly, PolyMesh, WALL};
+use super::voxel;
 use crate::{NavError, NavSettings};
-use glam::{UVec3, Vec3, Vec3A};
-use rerecast::{AreaType, Config, DetailNavmesh, HeightfieldBuilder, PolygonNavmesh, TriMesh};
+use glam::Vec3;
+use rerecast::{Config, DetailNavmesh, HeightfieldBuilder, PolygonNavmesh};
 
 /// The Recast config habitat-sim derives from `s` for input bounds `aabb`.
 pub fn recast_config(s: &NavSettings, aabb: rerecast::Aabb3d) -> Config {
@@ -53,26 +54,22 @@ pub fn recast(
     triangles: &[[u32; 3]],
     s: &NavSettings,
 ) -> Result<(PolygonNavmesh, DetailNavmesh), NavError> {
-    let mut tm = TriMesh {
-        vertices: vertices.iter().map(|v| Vec3A::from(*v)).collect(),
-        indices: triangles.iter().map(|t| UVec3::from_array(*t)).collect(),
-        area_types: vec![AreaType::NOT_WALKABLE; triangles.len()],
-    };
-    tm.mark_walkable_triangles(s.agent_max_slope.to_radians());
-    let aabb = tm.compute_aabb().ok_or_else(|| NavError::NoSurface("no vertices".into()))?;
+    let areas = voxel::mark_walkable(vertices, triangles, s.agent_max_slope);
+    let aabb = voxel::bounds(vertices).ok_or_else(|| NavError::NoSurface("no vertices".into()))?;
     let cfg = recast_config(s, aabb);
     let mut hf = HeightfieldBuilder { aabb, cell_size: cfg.cell_size, cell_height: cfg.cell_height }
         .build()
         .map_err(|e| err("heightfield", e))?;
-    hf.rasterize_triangles(&tm, cfg.walkable_climb).map_err(|e| err("rasterisation", e))?;
+    let (climb, height) = (cfg.walkable_climb as i32, cfg.walkable_height as i32);
+    voxel::rasterize(&mut hf, vertices, triangles, &areas, climb);
     if s.filter_low_hanging_obstacles {
-        hf.filter_low_hanging_walkable_obstacles(cfg.walkable_climb);
+        voxel::filter_low_hanging(&mut hf, climb);
     }
     if s.filter_ledge_spans {
-        hf.filter_ledge_spans(cfg.walkable_height, cfg.walkable_climb);
+        voxel::filter_ledges(&mut hf, height, climb);
     }
     if s.filter_walkable_low_height_spans {
-        hf.filter_walkable_low_height_spans(cfg.walkable_height);
+        voxel::filter_low_height(&mut hf, height);
     }
     let mut chf = hf.into_compact(cfg.walkable_height, cfg.walkable_climb).map_err(|e| err("compaction", e))?;
     chf.erode_walkable_area(cfg.walkable_radius);

@@ -4,6 +4,7 @@
 //! * [`mesh`] — the polygon mesh as Detour holds it ([`PolyMesh`]), islands, point queries.
 //! * [`path`] — geodesics: A* corridor and funnel (`findPath`, `findStraightPath`, `findPathInternal`).
 //! * [`step`] — `moveAlongSurface`, habitat-sim's `tryStep`, `findDistanceToWall`.
+//! * [`voxel`] — Recast 1.6's rasterisation and span filters (the Rust port follows a later Recast).
 //!
 //! The semantics followed, with habitat-sim's and Detour's source locations, are in
 //! docs/navigation.md; the real Recast/Detour (`recastnavigation-sys`) checks them in the tests.
@@ -12,6 +13,7 @@ pub mod build;
 pub mod mesh;
 pub mod path;
 pub mod step;
+pub mod voxel;
 
 pub use build::build;
 pub use mesh::{Poly, PolyMesh};

@@ -5,6 +5,8 @@
 //! `tryStep` written out over the Detour calls. The test oracle of the `habitat` fidelity.
 #![allow(dead_code)]
 
+pub mod compare;
+
 use glam::Vec3;
 use modnav_nav::NavSettings;
 use recastnavigation_sys::*;

@@ -2,7 +2,7 @@
 # The README's test command: installs what is missing, then runs formatting, lints and every test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup-deps.sh
+bash scripts/setup-deps.sh --tests
 source scripts/env.sh
 # Tests that need the installed tools (wgpu adapter, ONNX Runtime, npm tools, models) fail instead
 # of skipping (modnav_testkit); anything a test still reports skipped is logged here and counted.
@@ -11,7 +11,13 @@ mkdir -p target
 export MODNAV_SKIP_LOG="$PWD/target/test-skips.log"
 : > "$MODNAV_SKIP_LOG"
 cargo fmt --all -- --check
-cargo clippy --workspace --all-targets --quiet -- -D warnings
+# Clippy lints every workspace target while it is compiled for the tests: clippy-driver as the
+# workspace's rustc (what `cargo clippy` runs, with codegen) with `-D warnings`, so one cold build
+# both lints (= `cargo clippy --workspace --all-targets -- -D warnings`) and builds the tests.
+RUSTC_WORKSPACE_WRAPPER="$(rustc --print sysroot)/bin/clippy-driver"
+[ -x "$RUSTC_WORKSPACE_WRAPPER" ] || { echo "clippy not installed: rustup component add clippy" >&2; exit 1; }
+export RUSTC_WORKSPACE_WRAPPER CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
+cargo test --workspace --all-targets --no-run --quiet
 cargo test --workspace 2>&1 | tee target/test-output.txt
 # The sensor tests again on wgpu's GL backend (llvmpipe through EGL; the default is Vulkan).
 # (--workspace keeps the feature set of the run above, so nothing is rebuilt.)

@@ -102,6 +102,17 @@ fn build_validate_eval_kill_and_resume() {
     c.arg("--resume");
     ok(&mut c);
     assert_eq!(results(&log), full);
+
+    // `eval compare` of the two runs: the same episodes, no difference, McNemar's p = 1.
+    let cmp =
+        ok(modnav().args(["eval", "compare"]).arg(p("full")).arg(p("killed")).args(["--resamples", "200", "--json"]));
+    let v: serde_json::Value = serde_json::from_str(&cmp).unwrap();
+    assert_eq!(v["paired"], full.len());
+    assert_eq!((v["only_a"].as_u64(), v["only_b"].as_u64()), (Some(0), Some(0)));
+    assert_eq!(v["delta_success"]["mean"], 0.0);
+    assert_eq!(v["mcnemar"]["p_value"], 1.0);
+    let md = ok(modnav().args(["eval", "compare"]).arg(p("full")).arg(p("killed")));
+    assert!(md.contains("McNemar's exact test") && md.contains("paired bootstrap"), "{md}");
 }
 
 #[test]

@@ -51,6 +51,9 @@ pub enum BenchCommand {
         /// ObjectNav agent (radius 0.18, height 0.88) instead of habitat-sim's defaults.
         #[arg(long)]
         objectnav: bool,
+        /// Navmesh rules: habitat (habitat-sim's Recast/Detour, the default) or physical.
+        #[arg(long, default_value = "habitat")]
+        fidelity: modnav_nav::Fidelity,
     },
     /// Mapper `update_map` time per frame at 256×256 and 640×480, and IMPRINT memory over 50 m.
     Map {
@@ -108,7 +111,9 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
         BenchCommand::Render { scene, poses, width, height, hfov, frames, batch, cpu, json } => {
             crate::render_cmd::bench(&scene, poses, (width, height, hfov), frames, batch, cpu, json)
         }
-        BenchCommand::Nav { scenes, queries, goals, objectnav } => bench_nav(scenes, queries, goals, objectnav),
+        BenchCommand::Nav { scenes, queries, goals, objectnav, fidelity } => {
+            bench_nav(scenes, queries, goals, objectnav, fidelity)
+        }
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
         BenchCommand::Sim { episodes, json } => {
             let b = modnav_eval::bench::sim(episodes)?;
@@ -125,7 +130,13 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
     }
 }
 
-fn bench_nav(mut scenes: Vec<PathBuf>, queries: usize, goals: usize, objectnav: bool) -> Result<()> {
+fn bench_nav(
+    mut scenes: Vec<PathBuf>,
+    queries: usize,
+    goals: usize,
+    objectnav: bool,
+    fidelity: modnav_nav::Fidelity,
+) -> Result<()> {
     use modnav_nav::NavSettings;
     if scenes.is_empty() {
         let dir = std::env::temp_dir().join("modnav-bench-nav");
@@ -135,11 +146,13 @@ fn bench_nav(mut scenes: Vec<PathBuf>, queries: usize, goals: usize, objectnav: 
         )?;
         scenes.push(r.scene_instance);
     }
-    let settings = if objectnav {
+    let mut settings = if objectnav {
         NavSettings::objectnav()
     } else {
         NavSettings { include_static_objects: true, ..NavSettings::default() }
     };
+    settings.fidelity = fidelity;
+    println!("fidelity: {}", fidelity.name());
     print!("{}", modnav_nav::bench::NavBench::header(goals));
     for scene in scenes {
         let t = Instant::now();

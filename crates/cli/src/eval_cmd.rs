@@ -1,4 +1,4 @@
-//! `modnav eval …`: the evaluation runner and `merge`.
+//! `modnav eval …`: the evaluation runner, `merge` and `compare`.
 
 use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
@@ -26,6 +26,23 @@ enum EvalCommand {
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Compare two runs on the same episodes: per-run SR/SPL/SoftSPL, paired differences with
+    /// paired-bootstrap 95 % intervals, McNemar's exact test on success.
+    Compare {
+        /// Run A (folder holding results.jsonl, or the file).
+        a: PathBuf,
+        /// Run B.
+        b: PathBuf,
+        /// Bootstrap resamples.
+        #[arg(long, default_value_t = 10_000)]
+        resamples: usize,
+        /// Seed of the bootstrap resampling.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print JSON instead of Markdown.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -56,7 +73,7 @@ struct RunArgs {
     /// Worker threads, each with its own simulator.
     #[arg(long, default_value_t = 1)]
     workers: usize,
-    /// i/n: run the episodes whose index ≡ i (mod n).
+    /// i/n: run the episodes whose index ≡ i (mod n); `auto`: this Slurm array task's share.
     #[arg(long, default_value = "0/1")]
     shard: String,
     /// Skip episodes already in results.jsonl.
@@ -101,10 +118,26 @@ struct RunArgs {
 }
 
 pub fn run_cmd(args: EvalArgs) -> Result<()> {
-    if let Some(EvalCommand::Merge { inputs, out }) = args.command {
-        let s = modnav_eval::report::merge(&inputs, &out)?;
-        print!("{}", modnav_eval::report::markdown(&s));
-        return Ok(());
+    match args.command {
+        Some(EvalCommand::Merge { inputs, out }) => {
+            let s = modnav_eval::report::merge(&inputs, &out)?;
+            print!("{}", modnav_eval::report::markdown(&s));
+            return Ok(());
+        }
+        Some(EvalCommand::Compare { a, b, resamples, seed, json }) => {
+            if resamples == 0 {
+                bail!("--resamples must be at least 1");
+            }
+            let boot = modnav_eval::compare::Bootstrap { resamples, seed };
+            let c = modnav_eval::compare::compare(&a, &b, boot)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&c)?);
+            } else {
+                print!("{}", modnav_eval::compare::markdown(&c));
+            }
+            return Ok(());
+        }
+        None => {}
     }
     let a = args.run;
     if a.config.is_some() || !a.sets.is_empty() || a.sweep.is_some() {

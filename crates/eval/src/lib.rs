@@ -13,7 +13,9 @@
 //! * [`runner`] — [`runner::run`]: episodes in parallel (one simulator per worker), per-episode
 //!   results appended to `results.jsonl`, `--resume`, `--shard i/n`, errors recorded, not dropped.
 //! * [`report`] — `summary.json`, `summary.csv` and a Markdown table with per-category rows and
-//!   95 % confidence intervals; [`report::merge`] combines shard outputs.
+//!   95 % confidence intervals; [`report::merge`] combines shard outputs; [`compare`] — two runs
+//!   on the same episodes, paired (bootstrap intervals, McNemar's exact test).
+//! * [`stats`] — intervals (Wilson, bootstrap, normal) and McNemar's exact test.
 //! * [`demo`] — `modnav demo`; [`bench`] — `modnav bench sim`.
 
 /// The README's library example, compiled and run as a doctest.
@@ -22,6 +24,7 @@
 pub struct ReadmeDoctests;
 
 pub mod bench;
+pub mod compare;
 pub mod config;
 pub mod demo;
 pub mod episodes;
@@ -32,6 +35,7 @@ pub mod report;
 pub mod results;
 pub mod runner;
 pub mod static_map;
+pub mod stats;
 
 pub use options::{EncoderChoice, RetrievalChoice, RunOptions, SensorChoice};
 pub use policy::{OraclePolicy, Policy, PolicyKind, PolicyTiming};
@@ -107,8 +111,8 @@ pub enum EvalError {
     /// The output folder already holds results and `--resume` was not given.
     #[error("{0} already holds results: pass --resume to continue it, or choose another --out")]
     ResultsExist(PathBuf),
-    /// `eval merge` was given a folder without results.
-    #[error("{0}: no results.jsonl to merge")]
+    /// `eval merge` or `eval compare` was given a folder without results.
+    #[error("{0}: no results.jsonl")]
     NoResults(PathBuf),
     /// `eval merge` found one episode in two inputs.
     #[error("episode {key} is in both {first} and {second}: shards must not overlap")]
@@ -120,6 +124,9 @@ pub enum EvalError {
         /// The second.
         second: PathBuf,
     },
+    /// `eval compare` was given runs it cannot pair (named, with the reason).
+    #[error("{0}")]
+    Incomparable(String),
     /// The worker threads could not be started.
     #[error("worker pool: {0}")]
     Workers(String),

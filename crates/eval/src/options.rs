@@ -194,8 +194,34 @@ pub fn parse_resolution(s: &str) -> Result<(u32, u32), EvalError> {
         .ok_or_else(|| InputError::new("--resolution", "", "WxH with positive integers, e.g. 640x480").found(s).into())
 }
 
-/// `i/n` with `0 ≤ i < n`, as `--shard` takes it.
+/// `i/n` with `0 ≤ i < n`, as `--shard` takes it, or `auto`: the Slurm array task this process is
+/// (`SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN` of `SLURM_ARRAY_TASK_COUNT`; docs/cluster.md).
 pub fn parse_shard(s: &str) -> Result<(usize, usize), EvalError> {
+    parse_shard_with(s, &|k| std::env::var(k).ok())
+}
+
+/// [`parse_shard`] reading the Slurm variables through `env`.
+pub fn parse_shard_with(s: &str, env: &dyn Fn(&str) -> Option<String>) -> Result<(usize, usize), EvalError> {
+    if s.trim() == "auto" {
+        let var = |k: &str| -> Result<usize, EvalError> {
+            let v = env(k).ok_or_else(|| {
+                InputError::new("--shard", k, "set by Slurm for an array job (sbatch --array); outside one give i/n")
+                    .found("auto")
+            })?;
+            v.trim().parse().map_err(|_| InputError::new("--shard", k, "a whole number").found(&v).into())
+        };
+        let (id, count) = (var("SLURM_ARRAY_TASK_ID")?, var("SLURM_ARRAY_TASK_COUNT")?);
+        let min = if env("SLURM_ARRAY_TASK_MIN").is_some() { var("SLURM_ARRAY_TASK_MIN")? } else { 0 };
+        let i = id.checked_sub(min).filter(|&i| i < count).ok_or_else(|| {
+            InputError::new(
+                "--shard",
+                "SLURM_ARRAY_TASK_ID",
+                "a contiguous array: SLURM_ARRAY_TASK_MIN ≤ id < MIN + SLURM_ARRAY_TASK_COUNT",
+            )
+            .found(format!("id {id}, min {min}, count {count}"))
+        })?;
+        return Ok((i, count));
+    }
     s.split_once('/')
         .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)))
         .filter(|&(i, n): &(usize, usize)| i < n)
@@ -217,6 +243,20 @@ mod tests {
         for bad in ["4/4", "a/2", "3"] {
             assert!(parse_shard(bad).unwrap_err().to_string().contains("--shard"), "{bad}");
         }
+        // `auto` under a Slurm array `--array=1-4` (task 3 is shard 2 of 4), and outside one.
+        let slurm = |k: &str| match k {
+            "SLURM_ARRAY_TASK_ID" => Some("3".to_string()),
+            "SLURM_ARRAY_TASK_COUNT" => Some("4".to_string()),
+            "SLURM_ARRAY_TASK_MIN" => Some("1".to_string()),
+            _ => None,
+        };
+        assert_eq!(parse_shard_with("auto", &slurm).unwrap(), (2, 4));
+        let no_min = |k: &str| if k == "SLURM_ARRAY_TASK_MIN" { None } else { slurm(k) };
+        assert_eq!(parse_shard_with("auto", &no_min).unwrap(), (3, 4));
+        let e = parse_shard_with("auto", &|_| None).unwrap_err().to_string();
+        assert!(e.contains("--shard") && e.contains("SLURM_ARRAY_TASK_ID"), "{e}");
+        let gap = |k: &str| if k == "SLURM_ARRAY_TASK_ID" { Some("9".to_string()) } else { slurm(k) };
+        assert!(parse_shard_with("auto", &gap).unwrap_err().to_string().contains("contiguous"));
         assert_eq!(RetrievalChoice::from_name("catalog"), RetrievalChoice::Catalog);
         assert_eq!(EncoderChoice::from_name("m/model.toml").unwrap(), EncoderChoice::Onnx("m/model.toml".into()));
     }

@@ -7,55 +7,25 @@
 //! (habitat-lab's SPL raises ZeroDivisionError) or infinite (its SPL is NaN) are counted, named
 //! and left out of the SPL and SoftSPL means, never folded in silently; they count in SR.
 //!
-//! Intervals: Wilson score interval for the success rate (a proportion; well behaved at 0 % and
-//! 100 %), normal approximation `mean ± 1.96·s/√n` (sample standard deviation) for SPL, SoftSPL,
-//! DistanceToGoal and steps. An infinite final DistanceToGoal (unreachable) is left out of the DTG
+//! Intervals (`stats`): Wilson score interval for the success rate (a proportion; well behaved at
+//! 0 % and 100 %), percentile bootstrap (10,000 resamples, seed 0) for SPL and SoftSPL (bounded:
+//! the interval stays inside [0, 1]), normal approximation `mean ± 1.96·s/√n` (sample standard
+//! deviation) for DistanceToGoal and steps. An infinite final DistanceToGoal (unreachable) is left out of the DTG
 //! mean.
 
 use crate::results::{read_results, write_results, EpisodeResult, StaticEval, StaticTop, STATIC_KS, STATIC_THRESHOLDS};
+use crate::stats::Bootstrap;
+pub use crate::stats::MeanCi;
 use crate::EvalError;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// A mean with its 95 % confidence interval.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct MeanCi {
-    /// The mean.
-    pub mean: f64,
-    /// Lower bound.
-    pub lo: f64,
-    /// Upper bound.
-    pub hi: f64,
-}
-
-impl MeanCi {
-    /// Mean ± 1.96·s/√n (NaN for no values).
-    pub fn normal(values: &[f64]) -> Self {
-        let n = values.len() as f64;
-        if values.is_empty() {
-            return Self { mean: f64::NAN, lo: f64::NAN, hi: f64::NAN };
-        }
-        let mean = values.iter().sum::<f64>() / n;
-        let var =
-            if values.len() > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-        let h = 1.96 * (var / n).sqrt();
-        Self { mean, lo: mean - h, hi: mean + h }
-    }
-
-    /// The Wilson score interval of `k` successes in `n` trials.
-    pub fn wilson(k: usize, n: usize) -> Self {
-        if n == 0 {
-            return Self { mean: f64::NAN, lo: f64::NAN, hi: f64::NAN };
-        }
-        let (z, nf) = (1.96f64, n as f64);
-        let p = k as f64 / nf;
-        let denom = 1.0 + z * z / nf;
-        let centre = (p + z * z / (2.0 * nf)) / denom;
-        let half = z * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt() / denom;
-        Self { mean: p, lo: (centre - half).max(0.0), hi: (centre + half).min(1.0) }
-    }
+/// A mean in [0, 1] with its percentile bootstrap interval (10,000 resamples, seed 0).
+fn bounded(values: &[f64], stream: &str) -> MeanCi {
+    let v: Vec<Option<f64>> = values.iter().map(|x| Some(*x)).collect();
+    crate::stats::bootstrap_mean(&v, Bootstrap::default(), stream)
 }
 
 /// Aggregates over a set of episodes.
@@ -107,8 +77,8 @@ impl Stats {
             d0_zero: ok.iter().filter(|r| r.static_eval.is_none() && r.d0 == Some(0.0)).count(),
             d0_unreachable: ok.iter().filter(|r| r.static_eval.is_none() && r.d0.is_none()).count(),
             success: MeanCi::wilson(k, judged),
-            spl: MeanCi::normal(&spl_col(&|r| r.spl)),
-            soft_spl: MeanCi::normal(&spl_col(&|r| r.soft_spl)),
+            spl: bounded(&spl_col(&|r| r.spl), "spl"),
+            soft_spl: bounded(&spl_col(&|r| r.soft_spl), "soft_spl"),
             distance_to_goal: MeanCi::normal(&col(&|r| r.distance_to_goal)),
             steps: MeanCi::normal(&col(&|r| Some(r.steps as f64))),
         }
@@ -213,7 +183,7 @@ pub fn at_distances(results: &[EpisodeResult], distances: &[f32]) -> Vec<AtDista
                 .map(|r| modnav_sim::metrics::spl_f64(ok(r), r.d0.unwrap_or(f64::INFINITY), r.path_length))
                 .collect();
             spl.extend(std::iter::repeat_n(0.0, failed));
-            AtDistance { distance: t, success: MeanCi::wilson(k, dynamic.len() + failed), spl: MeanCi::normal(&spl) }
+            AtDistance { distance: t, success: MeanCi::wilson(k, dynamic.len() + failed), spl: bounded(&spl, "spl") }
         })
         .collect()
 }
@@ -509,14 +479,18 @@ mod tests {
         assert_eq!(a.iter().map(|x| x.success.mean).collect::<Vec<_>>(), vec![0.0, 1.0 / 3.0, 2.0 / 3.0]);
         assert!((a[1].spl.mean - 0.8 / 3.0).abs() < 1e-12);
         assert!((a[2].spl.mean - 1.8 / 3.0).abs() < 1e-12);
-        // Started on the goal (d0 = 0), walked 1 m and came back: habitat-lab's 0 / max(0, 1) = 0;
-        // standing still there is the module's guard, 1. An unreachable goal (d0 null) is 0.
+        // Started on the goal (d0 = 0; habitat-lab's SPL raises) and an unreachable goal (d0 null;
+        // NaN there): both count in SR and are left out of SPL, so alone they have no SPL mean;
+        // beside a defined episode the mean is that episode's.
         let walked = at_distances(&[r(0.0, true, 0.0, 1.0)], &[0.1]);
-        let stood = at_distances(&[r(0.0, true, 0.0, 0.0)], &[0.1]);
-        assert_eq!((walked[0].success.mean, walked[0].spl.mean, stood[0].spl.mean), (1.0, 0.0, 1.0));
+        assert_eq!(walked[0].success.mean, 1.0);
+        assert!(walked[0].spl.mean.is_nan(), "{:?}", walked[0].spl);
         let mut unreachable = r(0.05, true, 1.0, 1.0);
         unreachable.d0 = None;
-        assert_eq!(at_distances(&[unreachable], &[0.1])[0].spl.mean, 0.0);
+        let both = at_distances(&[unreachable, r(0.05, true, 4.0, 5.0)], &[0.1]);
+        assert_eq!((both[0].success.mean, both[0].spl.mean), (1.0, 0.8));
+        // The bootstrap interval of a bounded mean stays inside [0, 1].
+        assert!(a[2].spl.lo >= 0.0 && a[2].spl.hi <= 1.0 && a[2].spl.lo <= a[2].spl.mean, "{:?}", a[2].spl);
     }
 
     #[test]

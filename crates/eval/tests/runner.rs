@@ -115,6 +115,12 @@ fn dataset_oracle_determinism_shards_and_resume() {
     }
     let one = without_time(read_results(&f.root.join("run1/results.jsonl"), false).unwrap());
     assert_eq!(one.len(), report.episodes);
+    // The same numbers on any machine: the pinned run's results (timings aside) are a golden file.
+    golden("oracle-habitat-synth21-22.jsonl", &one);
+    golden(
+        "oracle-physical-synth21-22.jsonl",
+        &without_time(read_results(&f.root.join("run_physical/results.jsonl"), false).unwrap()),
+    );
 
     // Same seed, same results with two workers.
     run(&run_opts(&f, "ds", "run2", 2), &|_| {}).unwrap();
@@ -153,6 +159,30 @@ fn dataset_oracle_determinism_shards_and_resume() {
         assert!(resumed.contains(r), "{} was re-run", r.key);
     }
     assert_eq!(without_time(resumed), one);
+}
+
+/// Checks `results` against `assets/golden/<name>` line by line; `MODNAV_BLESS=1` rewrites it (a
+/// change that moves it must say why in its commit).
+fn golden(name: &str, results: &[EpisodeResult]) {
+    let path = modnav_testkit::repo_root().join("assets/golden").join(name);
+    let text: String = results.iter().map(|r| serde_json::to_string(r).unwrap() + "\n").collect();
+    if std::env::var_os("MODNAV_BLESS").is_some() {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, &text).unwrap();
+        return;
+    }
+    let want = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}; MODNAV_BLESS=1 writes it (say why in the commit)", path.display()));
+    for (i, (w, g)) in want.lines().zip(text.lines()).enumerate() {
+        assert_eq!(
+            g,
+            w,
+            "{}: line {} differs from the golden result (MODNAV_BLESS=1 rewrites it; say why in the commit)",
+            path.display(),
+            i + 1
+        );
+    }
+    assert_eq!(text.lines().count(), want.lines().count(), "{}: episode count", path.display());
 }
 
 /// SR, SPL and DTG of a run recomputed with the real Detour's geodesics (habitat-sim's

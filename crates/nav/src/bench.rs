@@ -93,7 +93,7 @@ impl NavBench {
     /// The header of [`NavBench::row`]'s table.
     pub fn header(goals: usize) -> String {
         format!(
-            "| scene | navmesh input triangles | load | navmesh build | visibility graph | cells / corners / islands | navmesh memory | p2p queries/s (1 thread) | p2p queries/s (all threads) | to-{goals}-goals queries/s |\n|---|---|---|---|---|---|---|---|---|---|\n"
+            "| scene | navmesh input triangles | load | navmesh build | visibility graph | cells (physical) or polygons (habitat) / corners / islands | navmesh memory | p2p queries/s (1 thread) | p2p queries/s (all threads) | to-{goals}-goals queries/s |\n|---|---|---|---|---|---|---|---|---|---|\n"
         )
     }
 

@@ -1,7 +1,8 @@
-//! An independent oracle: Recast with the same settings on the same generated scenes, and
-//! `polyanya` for exact any-angle paths over its polygons (helpers in `oracle/`). Island counts
-//! must be equal, navigable area within 5 %, geodesics within 2 %. The same comparison on any
-//! scene file, with timings, is the `nav_recast` bench (docs/benchmarks.md).
+//! The `physical` fidelity against an independent oracle: Recast with the same settings on the
+//! same generated scenes, and `polyanya` for exact any-angle paths over its polygons (helpers in
+//! `oracle/`). Island counts must be equal, navigable area within 5 %, geodesics within 2 %. Both
+//! fidelities against the real Recast/Detour on any scene file, with timings, is the parity
+//! report (`benches/parity.rs`, docs/navigation.md).
 
 mod oracle;
 

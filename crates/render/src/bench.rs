@@ -1,6 +1,6 @@
 //! `modnav bench render`: sensor frames per second on a scene, for every sensor subset on the GPU
 //! path (wgpu) and for depth + semantic on the CPU rasteriser, over a list of poses (a poses file
-//! as `../shared/bench/make_perf_scenes.py` writes it, or twelve headings at the scene's centre).
+//! as `scripts/make_perf_scenes.py` writes it, or twelve headings at the scene's centre).
 
 use crate::{CpuRasterizer, Frame, RenderError, Renderer, Sensors};
 use modnav_core::{frame::quat_from_episode, InputError, Intrinsics, Pose};

@@ -22,7 +22,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The command that installs everything the tests may need.
-pub const SETUP: &str = "bash scripts/setup-deps.sh";
+pub const SETUP: &str = "bash scripts/setup-deps.sh --tests";
 
 /// The repository root (the folder holding `Cargo.toml`, `crates/`, `assets/`).
 pub fn repo_root() -> PathBuf {
@@ -57,6 +57,13 @@ pub fn missing(what: &str, why: impl Display) {
     if required() {
         panic!("{}", failure_message(what, &why));
     }
+    optional_missing(what, why);
+}
+
+/// Reports the test skipped because of `what` (`why`) even under `MODNAV_REQUIRE_TOOLS=1`: for a
+/// condition no set-up step can provide (the Slurm test's root privileges). Logged and counted as
+/// [`missing`] logs.
+pub fn optional_missing(what: &str, why: impl Display) {
     let line = skip_line(&test_name(), what, &why);
     // Straight to the stream: `eprintln!` would be captured by the test harness.
     let _ = std::io::stderr().write_all(line.as_bytes());
@@ -193,7 +200,7 @@ mod tests {
     #[test]
     fn messages_name_the_missing_thing_and_the_set_up_command() {
         let f = failure_message("a wgpu adapter", &"no adapter found");
-        assert_eq!(f, "a wgpu adapter is missing (no adapter found): run `bash scripts/setup-deps.sh` (MODNAV_REQUIRE_TOOLS=1 makes this a failure)");
+        assert_eq!(f, "a wgpu adapter is missing (no adapter found): run `bash scripts/setup-deps.sh --tests` (MODNAV_REQUIRE_TOOLS=1 makes this a failure)");
         let s = skip_line("render::t", "node (Node.js)", &"not found");
         assert!(s.starts_with("SKIPPED render::t: node (Node.js) is missing (not found)") && s.ends_with('\n'));
         assert_eq!(available("a probe", Ok::<_, String>(3)), Some(3));

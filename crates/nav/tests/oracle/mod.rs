@@ -1,4 +1,4 @@
-//! The Recast oracle shared by the `recast_oracle` test and the `nav_recast` bench: Recast (the
+//! The Recast oracle of the `recast_oracle` test (the `physical` fidelity against Recast): Recast (the
 //! `rerecast` port of the builder habitat-sim uses) with habitat-sim's settings derivation,
 //! `polyanya` for exact any-angle paths over its polygons, and a physical check with the agent's
 //! cylinder (parry3d).

@@ -70,6 +70,16 @@ pub enum BenchCommand {
         /// Episodes per measurement (taken from a dataset built from two generated apartments).
         #[arg(long, default_value_t = 40)]
         episodes: usize,
+        /// Measure these policies instead (comma-separated, e.g. `oracle,imprint`): steps/s and
+        /// the per-step split at each `--resolutions`, on the same episodes.
+        #[arg(long, value_delimiter = ',')]
+        policy: Vec<modnav_eval::PolicyKind>,
+        /// Resolutions for `--policy` (comma-separated WxH).
+        #[arg(long, value_delimiter = ',', default_value = "160x120,640x480")]
+        resolutions: Vec<String>,
+        /// Workers for `--policy`.
+        #[arg(long, default_value_t = 2)]
+        workers: usize,
         /// Print JSON lines.
         #[arg(long)]
         json: bool,
@@ -115,7 +125,20 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             bench_nav(scenes, queries, goals, objectnav, fidelity)
         }
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
-        BenchCommand::Sim { episodes, json } => {
+        BenchCommand::Sim { episodes, policy, resolutions, workers, json } if !policy.is_empty() => {
+            let res =
+                resolutions.iter().map(|r| modnav_eval::options::parse_resolution(r)).collect::<Result<Vec<_>, _>>()?;
+            let rows = modnav_eval::bench::policies(&policy, &res, episodes, workers)?;
+            if json {
+                for r in &rows {
+                    println!("{}", serde_json::to_string(r)?);
+                }
+            } else {
+                print!("{}", modnav_eval::bench::policies_markdown(&rows));
+            }
+            Ok(())
+        }
+        BenchCommand::Sim { episodes, json, .. } => {
             let b = modnav_eval::bench::sim(episodes)?;
             if json {
                 for line in b.json_lines() {

@@ -1,8 +1,11 @@
 //! `modnav bench sim`: simulator steps per second (rendering + step) and oracle episodes per minute
 //! on generated apartments at 256×256 and 640×480 with 1 and 2 workers, and the view-point /
-//! episode generation rates of the dataset builder (ray-cast and GPU line of sight).
+//! episode generation rates of the dataset builder (ray-cast and GPU line of sight); with
+//! `--policy`, steps per second and the per-step split (render / encode / maps / plan) of each
+//! policy at each resolution ([`policies`]).
 
 use crate::options::{RunOptions, SensorChoice};
+use crate::policy::PolicyKind;
 use crate::EvalError;
 use modnav_dataset::builder::{build, BuildOptions, Los};
 use serde::Serialize;
@@ -170,4 +173,129 @@ impl SimBench {
         let sim = self.sim.iter().map(|r| tag("sim", serde_json::to_value(r).expect("row serialises")));
         ds.chain(sim).collect()
     }
+}
+
+/// One policy measurement of `modnav bench sim --policy`.
+#[derive(Debug, Clone, Serialize)]
+pub struct PolicyRow {
+    /// The policy.
+    pub policy: &'static str,
+    /// Sensor width.
+    pub width: u32,
+    /// Sensor height.
+    pub height: u32,
+    /// Worker threads.
+    pub workers: usize,
+    /// Episodes run.
+    pub episodes: usize,
+    /// Steps per second (all workers).
+    pub steps_per_s: f64,
+    /// Simulator step including rendering, ms/step.
+    pub render_ms: f64,
+    /// Image encoding, ms/step.
+    pub encode_ms: f64,
+    /// Map updates, ms/step.
+    pub maps_ms: f64,
+    /// Target choice and planning, ms/step.
+    pub plan_ms: f64,
+    /// Everything but the encoder, ms/step (render + the policy's time less encoding).
+    pub cost_ms_excl_encoder: f64,
+}
+
+/// Runs each of `policies` at each of `resolutions` on the same `episodes` episodes of a dataset
+/// built from two generated apartments (seeds 41, 42), with wgpu sensors and `workers` workers.
+pub fn policies(
+    policies: &[PolicyKind],
+    resolutions: &[(u32, u32)],
+    episodes: usize,
+    workers: usize,
+) -> Result<Vec<PolicyRow>, EvalError> {
+    let dir = scratch("modnav-bench-policy")?;
+    let result = policies_in(&dir, policies, resolutions, episodes, workers);
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+fn policies_in(
+    dir: &Path,
+    policies: &[PolicyKind],
+    resolutions: &[(u32, u32)],
+    episodes: usize,
+    workers: usize,
+) -> Result<Vec<PolicyRow>, EvalError> {
+    for (seed, floors) in [(41u64, 1u32), (42, 2)] {
+        modnav_scene::synth::generate(
+            &modnav_scene::synth::GenOptions { seed, rooms: 4, floors, detail: 1 },
+            &dir.join("scenes"),
+        )
+        .map_err(|source| EvalError::Scene { scene: format!("synth_{seed}"), source })?;
+    }
+    let cache = dir.join("cache");
+    let mut o = BuildOptions::new(dir.join("scenes"), dir.join("ds"));
+    o.rare = true;
+    o.los = Los::Raycast;
+    o.workers = workers;
+    o.cache = cache.clone();
+    build(&o, &|_| {})?;
+    let mut rows = Vec::new();
+    for &(w, h) in resolutions {
+        for &p in policies {
+            let run_dir = dir.join(format!("run_{}_{w}x{h}", p.name()));
+            let mut o = RunOptions::new(dir.join("ds/val.json.gz"), dir.join("scenes"), run_dir);
+            o.policy = p;
+            o.sensors = SensorChoice::Gpu;
+            o.agent.width = w;
+            o.agent.image_height = h;
+            o.workers = workers;
+            o.limit = Some(episodes);
+            o.cache = cache.clone();
+            let t0 = Instant::now();
+            let s = crate::runner::run(&o, &|_| {})?;
+            let secs = t0.elapsed().as_secs_f64();
+            let t = &s.time;
+            rows.push(PolicyRow {
+                policy: p.name(),
+                width: w,
+                height: h,
+                workers,
+                episodes: s.overall.episodes,
+                steps_per_s: t.steps as f64 / secs,
+                render_ms: t.sim_ms,
+                encode_ms: t.encode_ms,
+                maps_ms: t.map_ms,
+                plan_ms: t.plan_ms,
+                cost_ms_excl_encoder: t.sim_ms + t.policy_ms - t.encode_ms,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// The table of [`policies`], with each policy's cost relative to the oracle's at the same
+/// resolution (when the oracle was measured).
+pub fn policies_markdown(rows: &[PolicyRow]) -> String {
+    let mut s = String::from(
+        "| policy | resolution | workers | episodes | steps/s | render ms/step | encode | maps | plan | cost excl. encoder ms/step | × oracle |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let oracle = rows.iter().find(|o| o.policy == "oracle" && o.width == r.width && o.height == r.height);
+        let ratio =
+            oracle.map_or("–".to_string(), |o| format!("{:.2}", r.cost_ms_excl_encoder / o.cost_ms_excl_encoder));
+        s += &format!(
+            "| {} | {}×{} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} |\n",
+            r.policy,
+            r.width,
+            r.height,
+            r.workers,
+            r.episodes,
+            r.steps_per_s,
+            r.render_ms,
+            r.encode_ms,
+            r.maps_ms,
+            r.plan_ms,
+            r.cost_ms_excl_encoder,
+            ratio
+        );
+    }
+    s
 }

@@ -9,8 +9,10 @@
 //!    `both` need a text tower), with catalogue retrieval and per-episode pictures.
 //! 4. Tables shaped like the thesis' Table 7.6 (dynamic: SR and SPL at 0.1/0.3/0.5/1.0 m),
 //!    Table 7.2 (static: SR@1/2/3 m and DTG for the top-1/3/5 cells) and Table 7.7 (the goal
-//!    maps' update time and memory: IMPRINT grid vs VLFM value map), in `OUT/tables.md`; the first
-//!    static episode's similarity map is copied to `OUT/similarity.png`.
+//!    maps' update time and memory: IMPRINT grid vs VLFM value map), and paired comparisons of the
+//!    map policies on the same episodes ([`comparisons`]: `eval compare`'s paired bootstrap and
+//!    McNemar's test), in `OUT/tables.md`; the first static episode's similarity map is copied to
+//!    `OUT/similarity.png`.
 
 use crate::options::{EncoderChoice, RetrievalChoice, RunOptions};
 use crate::report::Summary;
@@ -160,7 +162,8 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         let summary = run(&o, &|p| progress(&name, p))?;
         runs.push(DemoRun { name, policy, mode, summary });
     }
-    let tables = tables(&runs);
+    let mut tables = tables(&runs);
+    tables += &comparisons(&runs, &opts.out.join("runs"))?;
     modnav_core::write_atomic(&opts.out.join("tables.md"), tables.as_bytes())?;
     if let Some(first) = runs.iter().find(|r| r.policy == PolicyKind::ImprintStatic) {
         if let Some(png) = first_png(&opts.out.join("runs").join(&first.name).join("episodes")) {
@@ -234,4 +237,53 @@ pub fn tables(runs: &[DemoRun]) -> String {
         );
     }
     out
+}
+
+/// Paired comparisons of the map policies on the same episodes (`eval compare`): each IMPRINT
+/// run against `random` (the same pipeline with the frontier drawn at random) and against
+/// `frontier`, and `frontier` against `random`, at the map policies' 1 m success distance.
+pub fn comparisons(runs: &[DemoRun], runs_dir: &Path) -> Result<String, EvalError> {
+    let find = |p: PolicyKind| runs.iter().find(|r| r.policy == p);
+    let mut pairs: Vec<(&DemoRun, &DemoRun)> = Vec::new();
+    for b in runs.iter().filter(|r| r.policy == PolicyKind::Imprint) {
+        for a in [find(PolicyKind::Random), find(PolicyKind::Frontier)].into_iter().flatten() {
+            pairs.push((a, b));
+        }
+    }
+    if let (Some(a), Some(b)) = (find(PolicyKind::Random), find(PolicyKind::Frontier)) {
+        pairs.push((a, b));
+    }
+    let mut out = String::new();
+    if pairs.is_empty() {
+        return Ok(out);
+    }
+    let boot = crate::compare::Bootstrap::default();
+    let _ = writeln!(out, "\n### Paired comparisons (`modnav eval compare`, success at 1 m, the same episodes)\n");
+    let _ = writeln!(out, "| B vs A | paired episodes | SR A % | SR B % | ΔSR points [95 %] | ΔSPL points [95 %] | A only / B only | McNemar p |");
+    let _ = writeln!(out, "|---|---:|---:|---:|---|---|---:|---:|");
+    for (a, b) in pairs {
+        let c = crate::compare::compare(&runs_dir.join(&a.name), &runs_dir.join(&b.name), boot)?;
+        let d =
+            |m: &crate::report::MeanCi| format!("{:+.1} [{:+.1}, {:+.1}]", 100.0 * m.mean, 100.0 * m.lo, 100.0 * m.hi);
+        let _ = writeln!(
+            out,
+            "| {} vs {} | {} | {} | {} | {} | {} | {} / {} | {:.3} |",
+            b.name,
+            a.name,
+            c.paired,
+            pct(&c.a.success),
+            pct(&c.b.success),
+            d(&c.delta_success),
+            d(&c.delta_spl),
+            c.mcnemar.a_only,
+            c.mcnemar.b_only,
+            c.mcnemar.p_value
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\nΔ = B − A. Intervals: paired bootstrap over episodes ({} resamples, seed {}); McNemar's exact test on success (two-sided).",
+        boot.resamples, boot.seed
+    );
+    Ok(out)
 }

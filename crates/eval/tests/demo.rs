@@ -26,7 +26,7 @@ fn demo_runs_every_policy_and_writes_its_tables() {
     // habitat-sim's follower (the oracle in the default `habitat` fidelity) answers STOP on its
     // ERROR, so it can miss an episode; on the demo's few episodes it reaches most of them.
     assert!(oracle.summary.overall.success.mean >= 0.6, "oracle SR {:?}", oracle.summary.overall.success);
-    for header in ["Table 7.6", "Table 7.2", "Table 7.7"] {
+    for header in ["Table 7.6", "Table 7.2", "Table 7.7", "Paired comparisons", "McNemar"] {
         assert!(a.tables.contains(header), "{header} missing");
     }
     assert_eq!(std::fs::read_to_string(dir.path().join("tables.md")).unwrap(), a.tables);

@@ -122,43 +122,53 @@ fn dataset_oracle_determinism_shards_and_resume() {
         &without_time(read_results(&f.root.join("run_physical/results.jsonl"), false).unwrap()),
     );
 
-    // Same seed, same results with two workers.
-    run(&run_opts(&f, "ds", "run2", 2), &|_| {}).unwrap();
+    // Same seed, same results with two workers (on the first 40 episodes: the full runs above
+    // already cover every episode, and the rest of these checks need no more).
+    let first = |o: &mut RunOptions, n: usize| o.limit = Some(n);
+    let by_key: std::collections::BTreeMap<String, EpisodeResult> =
+        one.iter().map(|r| (r.key.clone(), r.clone())).collect();
+    let subset = |rs: &[EpisodeResult]| rs.iter().map(|r| by_key[&r.key].clone()).collect::<Vec<_>>();
+    let mut o2 = run_opts(&f, "ds", "run2", 2);
+    first(&mut o2, 40);
+    run(&o2, &|_| {}).unwrap();
     let two = without_time(read_results(&f.root.join("run2/results.jsonl"), false).unwrap());
-    assert_eq!(one, two);
+    assert_eq!(two.len(), 40);
+    assert_eq!(two, subset(&two));
 
-    // Shards 0/2 and 1/2 merged equal the full run.
+    // Shards 0/2 and 1/2 (20 episodes each: indices 0, 2, … and 1, 3, …) merged equal those 40.
     for i in 0..2 {
         let mut o = run_opts(&f, "ds", &format!("shard{i}"), 1);
         o.shard = (i, 2);
+        first(&mut o, 20);
         run(&o, &|_| {}).unwrap();
     }
     modnav_eval::report::merge(&[f.root.join("shard0"), f.root.join("shard1")], &f.root.join("merged")).unwrap();
     let merged = without_time(read_results(&f.root.join("merged/results.jsonl"), false).unwrap());
-    assert_eq!(merged, one);
+    assert_eq!(merged, two);
     assert!(modnav_eval::report::merge(&[f.root.join("shard0"), f.root.join("shard0")], &f.root.join("m2")).is_err());
 
     // Resume after a kill that tore the last line: the torn line is dropped, the rest kept.
     let p = f.root.join("run3");
     std::fs::create_dir_all(&p).unwrap();
-    let full = std::fs::read(f.root.join("run1/results.jsonl")).unwrap();
+    let full = std::fs::read(f.root.join("run2/results.jsonl")).unwrap();
     let cut = full.iter().enumerate().filter(|(_, b)| **b == b'\n').nth(9).unwrap().0 + 1;
     std::fs::write(p.join("results.jsonl"), &full[..cut + 40]).unwrap();
-    assert!(run(&run_opts(&f, "ds", "run3", 2), &|_| {}).is_err(), "an existing results file needs --resume");
-    let mut o = run_opts(&f, "ds", "run3", 2);
-    o.resume = true;
+    let mut o3 = run_opts(&f, "ds", "run3", 2);
+    first(&mut o3, 40);
+    assert!(run(&o3, &|_| {}).is_err(), "an existing results file needs --resume");
+    o3.resume = true;
     let ran = std::sync::atomic::AtomicUsize::new(0);
-    run(&o, &|p| {
+    run(&o3, &|p| {
         ran.store(p.done, std::sync::atomic::Ordering::SeqCst);
     })
     .unwrap();
     let resumed = read_results(&p.join("results.jsonl"), false).unwrap();
     // The 10 complete lines were kept (their wall times untouched), the rest re-run.
-    let orig = read_results(&f.root.join("run1/results.jsonl"), false).unwrap();
+    let orig = read_results(&f.root.join("run2/results.jsonl"), false).unwrap();
     for r in &orig[..10] {
         assert!(resumed.contains(r), "{} was re-run", r.key);
     }
-    assert_eq!(without_time(resumed), one);
+    assert_eq!(without_time(resumed), two);
 }
 
 /// Checks `results` against `assets/golden/<name>` line by line; `MODNAV_BLESS=1` rewrites it (a

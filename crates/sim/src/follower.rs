@@ -62,6 +62,10 @@ pub struct GridSpace {
     clear: Vec<f32>,
 }
 
+/// The clearance [`GridSpace`] precomputes, metres: beyond it [`PlanSpace::clearance`] searches the
+/// cells around the point instead (the follower asks up to 0.22 m).
+pub const CLEARANCE_FIELD_M: f32 = 0.5;
+
 impl GridSpace {
     /// A grid of `width × height` cells of `cell` metres (`free[row * width + col]`), planning to `goals`.
     pub fn new(
@@ -75,10 +79,53 @@ impl GridSpace {
         assert_eq!(free.len(), width * height, "free must hold width × height cells");
         let mut g = Self { free, width, height, cell, world_to_grid, dist: Vec::new(), clear: Vec::new() };
         let seeds: Vec<usize> = goals.iter().filter_map(|p| g.index(*p)).collect();
-        g.dist = g.dijkstra(&seeds, true);
-        let obstacles: Vec<usize> = (0..g.free.len()).filter(|&i| !g.free[i]).collect();
-        g.clear = g.dijkstra(&obstacles, false);
+        g.dist = g.dijkstra(&seeds, true, f32::INFINITY);
+        g.clear = g.clearance_field();
         g
+    }
+
+    /// The octile distance from every cell to the nearest blocked cell, up to
+    /// [`CLEARANCE_FIELD_M`] (infinity beyond): a Dijkstra seeded at the blocked cells that touch a
+    /// free one (the first blocked cell on a free cell's shortest path to any blocked cell is one of
+    /// them, so the values equal those of seeding every blocked cell), the others 0 directly.
+    fn clearance_field(&self) -> Vec<f32> {
+        let (w, h) = (self.width as i64, self.height as i64);
+        let touches_free = |i: usize| {
+            let (c, r) = ((i % self.width) as i64, (i / self.width) as i64);
+            (-1..=1).any(|dr| {
+                (-1..=1).any(|dc| {
+                    let (nc, nr) = (c + dc, r + dr);
+                    nc >= 0 && nr >= 0 && nc < w && nr < h && self.free[(nr * w + nc) as usize]
+                })
+            })
+        };
+        let border: Vec<usize> = (0..self.free.len()).filter(|&i| !self.free[i] && touches_free(i)).collect();
+        let mut d = self.dijkstra(&border, false, CLEARANCE_FIELD_M + self.cell);
+        for (x, f) in d.iter_mut().zip(&self.free) {
+            if !f {
+                *x = 0.0;
+            }
+        }
+        d
+    }
+
+    /// The octile distance from the cell of `i` to the nearest blocked cell within `max` metres
+    /// (`max` when none), by looking at every cell around it.
+    fn clearance_around(&self, i: usize, max: f32) -> f32 {
+        let k = (max / self.cell).ceil() as i64 + 1;
+        let (w, h) = (self.width as i64, self.height as i64);
+        let (c, r) = ((i % self.width) as i64, (i / self.width) as i64);
+        let mut best = max;
+        for nr in (r - k).max(0)..=(r + k).min(h - 1) {
+            for nc in (c - k).max(0)..=(c + k).min(w - 1) {
+                if !self.free[(nr * w + nc) as usize] {
+                    let (a, b) = ((nc - c).unsigned_abs() as f32, (nr - r).unsigned_abs() as f32);
+                    let octile = (a.max(b) - a.min(b) + std::f32::consts::SQRT_2 * a.min(b)) * self.cell;
+                    best = best.min(octile);
+                }
+            }
+        }
+        best
     }
 
     fn grid(&self, p: Vec3) -> Vec2 {
@@ -97,7 +144,8 @@ impl GridSpace {
         self.index(p).is_some_and(|i| self.free[i])
     }
 
-    fn dijkstra(&self, seeds: &[usize], through_free_only: bool) -> Vec<f32> {
+    /// Multi-source Dijkstra with octile steps; cells farther than `limit` stay infinite.
+    fn dijkstra(&self, seeds: &[usize], through_free_only: bool, limit: f32) -> Vec<f32> {
         use std::cmp::Reverse;
         let mut d = vec![f32::INFINITY; self.free.len()];
         let mut heap = std::collections::BinaryHeap::new();
@@ -130,7 +178,7 @@ impl GridSpace {
                 }
                 let step = if dc != 0 && dr != 0 { std::f32::consts::SQRT_2 } else { 1.0 } * self.cell;
                 let nd = di + step;
-                if nd < d[j] {
+                if nd < d[j] && nd <= limit {
                     d[j] = nd;
                     heap.push(Reverse((nd.to_bits(), j)));
                 }
@@ -172,7 +220,12 @@ impl PlanSpace for GridSpace {
         to
     }
     fn clearance(&self, p: Vec3, max: f32) -> f32 {
-        self.index(p).map_or(0.0, |i| self.clear[i].min(max))
+        let Some(i) = self.index(p) else { return 0.0 };
+        if self.clear[i].is_finite() || max <= CLEARANCE_FIELD_M {
+            self.clear[i].min(max)
+        } else {
+            self.clearance_around(i, max)
+        }
     }
 }
 

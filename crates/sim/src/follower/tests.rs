@@ -202,3 +202,40 @@ fn habitat_follower_errors_on_an_unreachable_goal() {
     let nowhere = Plane { goal: None, later: None, switch: usize::MAX, calls: Default::default() };
     assert_eq!(drive(&mut f, &nowhere, 5), "E");
 }
+
+/// The bounded clearance field (seeded at the blocked cells next to free ones, cut off past
+/// `CLEARANCE_FIELD_M`) gives exactly the values of the full field seeded at every blocked cell,
+/// and the search beyond it agrees with the full field too.
+#[test]
+fn bounded_clearance_equals_the_full_field() {
+    let (w, h, c) = (60usize, 45usize, 0.05f32);
+    let mut rng = modnav_core::Rng::new(9);
+    // Random blocks and walls (many unknown/blocked cells, as a policy's own map has).
+    let mut free = vec![true; w * h];
+    for _ in 0..8 {
+        let (x, y, bw, bh) = (rng.below(w), rng.below(h), 1 + rng.below(8), 1 + rng.below(8));
+        for r in y..(y + bh).min(h) {
+            for col in x..(x + bw).min(w) {
+                free[r * w + col] = false;
+            }
+        }
+    }
+    let g =
+        GridSpace::new(free.clone(), w, h, c, Affine2::from_scale(Vec2::splat(1.0 / c)), &[Vec3::new(0.3, 0.0, 0.3)]);
+    let blocked: Vec<usize> = (0..w * h).filter(|&i| !free[i]).collect();
+    let full = g.dijkstra(&blocked, false, f32::INFINITY);
+    let mut checked = 0;
+    for r in 0..h {
+        for col in 0..w {
+            let p = Vec3::new((col as f32 + 0.5) * c, 0.0, (r as f32 + 0.5) * c);
+            let i = r * w + col;
+            for max in [0.22f32, 0.5] {
+                assert_eq!(g.clearance(p, max).to_bits(), full[i].min(max).to_bits(), "cell {col},{r} max {max}");
+            }
+            let far = g.clearance(p, 2.0);
+            assert!((far - full[i].min(2.0)).abs() < 1e-5, "cell {col},{r}: {far} vs {}", full[i]);
+            checked += (full[i] > CLEARANCE_FIELD_M && full[i] < 2.0) as usize;
+        }
+    }
+    assert!(checked > 20, "the grid must have cells beyond the field: {checked}");
+}

@@ -1,31 +1,9 @@
 //! The `modnav` binary end to end: `dataset build`, `episodes info|validate`, `eval`, a `kill -9`
 //! in the middle of `eval` and `--resume` after it.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn modnav() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_modnav"))
-}
-
-fn ok(c: &mut Command) -> String {
-    let out = c.output().unwrap();
-    assert!(out.status.success(), "{:?}: {}", c, String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout).unwrap()
-}
-
-fn results(p: &Path) -> Vec<serde_json::Value> {
-    std::fs::read_to_string(p)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-            v["wall_time_s"] = 0.into();
-            v["timing"] = serde_json::Value::Null;
-            v
-        })
-        .collect()
-}
+use common::{modnav, ok, results};
 
 #[test]
 fn episodes_info_matches_the_fixture() {

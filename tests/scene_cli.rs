@@ -1,11 +1,9 @@
 //! End-to-end: the `modnav` binary generates a dataset and describes it as JSON.
 
-use serde_json::Value;
-use std::process::Command;
+mod common;
 
-fn modnav() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_modnav"))
-}
+use common::modnav;
+use serde_json::Value;
 
 #[test]
 fn scene_gen_then_info_json() {

@@ -4,31 +4,11 @@
 //! Runs where Slurm is installed and the test runs as root (slurmd starts jobs as their user);
 //! `scripts/setup-deps.sh --tests` (what `scripts/test.sh` runs) installs both packages.
 
+mod common;
+
+use common::{modnav, ok, results};
 use std::path::Path;
 use std::process::Command;
-
-fn modnav() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_modnav"))
-}
-
-fn ok(c: &mut Command) -> String {
-    let out = c.output().unwrap();
-    assert!(out.status.success(), "{:?}: {}", c, String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout).unwrap()
-}
-
-fn results(p: &Path) -> Vec<serde_json::Value> {
-    std::fs::read_to_string(p)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-            v["wall_time_s"] = 0.into();
-            v["timing"] = serde_json::Value::Null;
-            v
-        })
-        .collect()
-}
 
 fn on_path(b: &str) -> bool {
     ["/usr/bin", "/usr/sbin", "/usr/local/bin", "/usr/local/sbin", "/bin", "/sbin"]

@@ -67,6 +67,28 @@ fn scratch(name: &str) -> Result<PathBuf, EvalError> {
     Ok(d)
 }
 
+/// The two generated apartments both benchmarks use (seeds 41 and 42, one and two floors), in
+/// `dir/scenes`.
+fn apartments(dir: &Path) -> Result<(), EvalError> {
+    for (seed, floors) in [(41u64, 1u32), (42, 2)] {
+        modnav_scene::synth::generate(
+            &modnav_scene::synth::GenOptions { seed, rooms: 4, floors, detail: 1 },
+            &dir.join("scenes"),
+        )
+        .map_err(|source| EvalError::Scene { scene: format!("synth_{seed}"), source })?;
+    }
+    Ok(())
+}
+
+/// Runs `o` with wgpu sensors at `size`; its summary and wall time in seconds.
+fn timed_run(mut o: RunOptions, size: (u32, u32)) -> Result<(crate::Summary, f64), EvalError> {
+    o.sensors = SensorChoice::Gpu;
+    (o.agent.width, o.agent.image_height) = size;
+    let t0 = Instant::now();
+    let s = crate::runner::run(&o, &|_| {})?;
+    Ok((s, t0.elapsed().as_secs_f64()))
+}
+
 /// Runs the measurements on two generated apartments (seeds 41 and 42, one and two floors), with
 /// `episodes` oracle episodes per simulator measurement.
 pub fn sim(episodes: usize) -> Result<SimBench, EvalError> {
@@ -77,13 +99,7 @@ pub fn sim(episodes: usize) -> Result<SimBench, EvalError> {
 }
 
 fn sim_in(dir: &Path, episodes: usize) -> Result<SimBench, EvalError> {
-    for (seed, floors) in [(41u64, 1u32), (42, 2)] {
-        modnav_scene::synth::generate(
-            &modnav_scene::synth::GenOptions { seed, rooms: 4, floors, detail: 1 },
-            &dir.join("scenes"),
-        )
-        .map_err(|source| EvalError::Scene { scene: format!("synth_{seed}"), source })?;
-    }
+    apartments(dir)?;
     let cache = dir.join("cache");
     let mut out = SimBench { dataset: Vec::new(), sim: Vec::new() };
     for (los, name) in [(Los::Raycast, "raycast"), (Los::Gpu, "gpu")] {
@@ -111,15 +127,8 @@ fn sim_in(dir: &Path, episodes: usize) -> Result<SimBench, EvalError> {
         for workers in [1usize, 2] {
             let run_dir = dir.join(format!("run_{w}_{workers}"));
             let mut o = RunOptions::new(ds.clone(), dir.join("scenes"), run_dir);
-            o.sensors = SensorChoice::Gpu;
-            o.agent.width = w;
-            o.agent.image_height = h;
-            o.workers = workers;
-            o.limit = Some(episodes);
-            o.cache = cache.clone();
-            let t0 = Instant::now();
-            let s = crate::runner::run(&o, &|_| {})?;
-            let secs = t0.elapsed().as_secs_f64();
+            (o.workers, o.limit, o.cache) = (workers, Some(episodes), cache.clone());
+            let (s, secs) = timed_run(o, (w, h))?;
             out.sim.push(SimRow {
                 width: w,
                 height: h,
@@ -223,13 +232,7 @@ fn policies_in(
     episodes: usize,
     workers: usize,
 ) -> Result<Vec<PolicyRow>, EvalError> {
-    for (seed, floors) in [(41u64, 1u32), (42, 2)] {
-        modnav_scene::synth::generate(
-            &modnav_scene::synth::GenOptions { seed, rooms: 4, floors, detail: 1 },
-            &dir.join("scenes"),
-        )
-        .map_err(|source| EvalError::Scene { scene: format!("synth_{seed}"), source })?;
-    }
+    apartments(dir)?;
     let cache = dir.join("cache");
     let mut o = BuildOptions::new(dir.join("scenes"), dir.join("ds"));
     o.rare = true;
@@ -242,16 +245,8 @@ fn policies_in(
         for &p in policies {
             let run_dir = dir.join(format!("run_{}_{w}x{h}", p.name()));
             let mut o = RunOptions::new(dir.join("ds/val.json.gz"), dir.join("scenes"), run_dir);
-            o.policy = p;
-            o.sensors = SensorChoice::Gpu;
-            o.agent.width = w;
-            o.agent.image_height = h;
-            o.workers = workers;
-            o.limit = Some(episodes);
-            o.cache = cache.clone();
-            let t0 = Instant::now();
-            let s = crate::runner::run(&o, &|_| {})?;
-            let secs = t0.elapsed().as_secs_f64();
+            (o.policy, o.workers, o.limit, o.cache) = (p, workers, Some(episodes), cache.clone());
+            let (s, secs) = timed_run(o, (w, h))?;
             let t = &s.time;
             rows.push(PolicyRow {
                 policy: p.name(),

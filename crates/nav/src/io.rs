@@ -251,16 +251,7 @@ pub fn poly_from_bytes(b: &[u8], file: &Path) -> Result<(PolyMesh, u64), modnav_
             }
             detail.push(([t[0], t[1], t[2]], t[3]));
         }
-        polys.push(Poly {
-            verts: pv,
-            neis,
-            detail_verts,
-            detail,
-            island: 0,
-            enabled: true,
-            min: Vec3::ZERO,
-            max: Vec3::ZERO,
-        });
+        polys.push(Poly::new(pv, neis, detail_verts, detail));
     }
     Ok((PolyMesh::new(settings, verts, polys, bounds), key))
 }

@@ -336,14 +336,8 @@ impl GreedyFollower {
             for ((p, q), action) in [(left, Action::TurnLeft), (right, Action::TurnRight)] {
                 let to = p + q * Vec3::new(0.0, 0.0, -self.forward);
                 let end = space.try_step(p, to);
-                let collided = (end - p).length_squared() + 1e-5 < (to - p).length_squared();
-                let mut reward = (before - space.distance(end)) / self.forward - 0.0125 * n as f32;
-                if collided {
-                    reward -= self.collision_cost;
-                }
-                if space.clearance(end, 1.1 * self.close_distance) < self.close_distance {
-                    reward -= self.close_cost;
-                }
+                let reward = (before - space.distance(end)) / self.forward - 0.0125 * n as f32;
+                let reward = self.penalised(space, reward, p, to, end);
                 if reward > best {
                     best = reward;
                     let mut prim = vec![action; n];
@@ -362,6 +356,19 @@ impl GreedyFollower {
         best_prim
     }
 
+    /// `reward` less the collision cost when the step `from → to` ended short of `to` at `end`
+    /// (habitat's `|end − from|² + 1e-5 < |to − from|²`), and less the close cost when `end` is
+    /// nearer an obstacle than `close_distance`.
+    fn penalised(&self, space: &dyn PlanSpace, mut reward: f32, from: Vec3, to: Vec3, end: Vec3) -> f32 {
+        if (end - from).length_squared() + 1e-5 < (to - from).length_squared() {
+            reward -= self.collision_cost;
+        }
+        if space.clearance(end, 1.1 * self.close_distance) < self.close_distance {
+            reward -= self.close_cost;
+        }
+        reward
+    }
+
     fn search(&self, space: &dyn PlanSpace, position: Vec3, rotation: Quat, floor: f32) -> Option<Vec<Action>> {
         if self.habitat {
             return self.search_habitat(space, position, rotation, space.distance(position));
@@ -378,17 +385,11 @@ impl GreedyFollower {
                 let rot = rotation * Quat::from_rotation_y(sign * self.turn * n as f32);
                 let to = position + rot * Vec3::new(0.0, 0.0, -self.forward);
                 let end = space.try_step(position, to);
-                let collided = (end - position).length_squared() + 1e-5 < (to - position).length_squared();
                 let after = space.distance(end);
                 let mut reward =
                     if before.is_finite() && after.is_finite() { (before - after) / self.forward } else { -1.0 };
                 reward -= 0.0125 * n as f32;
-                if collided {
-                    reward -= self.collision_cost;
-                }
-                if space.clearance(end, 1.1 * self.close_distance) < self.close_distance {
-                    reward -= self.close_cost;
-                }
+                let reward = self.penalised(space, reward, position, to, end);
                 if reward > best {
                     best = reward;
                     let mut prim = vec![turn_action; n];

@@ -140,16 +140,7 @@ pub fn from_recast(pm: &PolygonNavmesh, dm: &DetailNavmesh, s: &NavSettings, bou
                 detail.push(([0, k as u8, k as u8 + 1], 0));
             }
         }
-        polys.push(Poly {
-            verts: pverts,
-            neis,
-            detail_verts,
-            detail,
-            island: 0,
-            enabled: true,
-            min: Vec3::ZERO,
-            max: Vec3::ZERO,
-        });
+        polys.push(Poly::new(pverts, neis, detail_verts, detail));
     }
     PolyMesh::new(*s, verts, polys, bounds)
 }

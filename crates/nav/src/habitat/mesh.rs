@@ -33,6 +33,12 @@ pub struct Poly {
 }
 
 impl Poly {
+    /// An enabled polygon of `verts` with its neighbours and detail mesh; [`PolyMesh::new`] sets
+    /// its bounds and island.
+    pub fn new(verts: Vec<u32>, neis: Vec<u32>, detail_verts: Vec<Vec3>, detail: Vec<([u8; 3], u8)>) -> Self {
+        Self { verts, neis, detail_verts, detail, island: 0, enabled: true, min: Vec3::ZERO, max: Vec3::ZERO }
+    }
+
     /// Detail triangle `i` (world).
     pub fn tri(&self, i: usize) -> [Vec3; 3] {
         self.detail[i].0.map(|k| self.detail_verts[k as usize])

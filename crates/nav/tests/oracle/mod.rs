@@ -7,7 +7,7 @@
 use glam::{UVec3, Vec2, Vec3, Vec3A};
 use modnav_core::Rng;
 use modnav_nav::{NavSettings, Navigator};
-use rerecast::{AreaType, Config, DetailNavmesh, HeightfieldBuilder, PolygonNavmesh, TriMesh};
+use rerecast::{AreaType, DetailNavmesh, HeightfieldBuilder, PolygonNavmesh, TriMesh};
 
 /// Recast's pipeline with habitat-sim's settings derivation (`PathFinder.cpp::build`): single tile,
 /// watershed regions.
@@ -19,29 +19,8 @@ pub fn recast(vertices: &[Vec3], triangles: &[[u32; 3]], s: &NavSettings) -> (Po
     };
     tm.mark_walkable_triangles(s.agent_max_slope.to_radians());
     let aabb = tm.compute_aabb().unwrap();
-    let (cs, ch) = (s.cell_size, s.cell_height);
-    let cfg = Config {
-        width: ((aabb.max.x - aabb.min.x) / cs + 0.5) as u16,
-        height: ((aabb.max.z - aabb.min.z) / cs + 0.5) as u16,
-        tile_size: 0,
-        border_size: 0,
-        cell_size: cs,
-        cell_height: ch,
-        aabb,
-        walkable_slope_angle: s.agent_max_slope.to_radians(),
-        walkable_height: (s.agent_height / ch).ceil() as u16,
-        walkable_climb: (s.agent_max_climb / ch).floor() as u16,
-        walkable_radius: (s.agent_radius / cs).ceil() as u16,
-        max_edge_len: (s.edge_max_len / cs) as u16,
-        max_simplification_error: s.edge_max_error,
-        min_region_area: (s.region_min_size * s.region_min_size) as u16,
-        merge_region_area: (s.region_merge_size * s.region_merge_size) as u16,
-        max_vertices_per_polygon: s.verts_per_poly as u16,
-        detail_sample_dist: if s.detail_sample_dist < 0.9 { 0.0 } else { cs * s.detail_sample_dist },
-        detail_sample_max_error: ch * s.detail_sample_max_error,
-        contour_flags: Default::default(),
-        area_volumes: Vec::new(),
-    };
+    let cfg = modnav_nav::habitat::build::recast_config(s, aabb);
+    let (cs, ch) = (cfg.cell_size, cfg.cell_height);
     let mut hf = HeightfieldBuilder { aabb, cell_size: cs, cell_height: ch }.build().unwrap();
     hf.rasterize_triangles(&tm, cfg.walkable_climb).unwrap();
     hf.filter_low_hanging_walkable_obstacles(cfg.walkable_climb);

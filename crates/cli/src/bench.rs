@@ -83,6 +83,10 @@ pub enum BenchCommand {
         /// Print JSON lines.
         #[arg(long)]
         json: bool,
+        /// Videos during the `--policy` runs: `none` (default), `failures` or `all` (their cost is
+        /// the table's last column).
+        #[arg(long, default_value = "none")]
+        video: modnav_eval::media::VideoChoice,
     },
     /// Embeddings per second for each encoder at batch 1 and 16, and retrieval time from the cache
     /// for 15 images.
@@ -125,10 +129,10 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             bench_nav(scenes, queries, goals, objectnav, fidelity)
         }
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
-        BenchCommand::Sim { episodes, policy, resolutions, workers, json } if !policy.is_empty() => {
+        BenchCommand::Sim { episodes, policy, resolutions, workers, json, video } if !policy.is_empty() => {
             let res =
                 resolutions.iter().map(|r| modnav_eval::options::parse_resolution(r)).collect::<Result<Vec<_>, _>>()?;
-            let rows = modnav_eval::bench::policies(&policy, &res, episodes, workers)?;
+            let rows = modnav_eval::bench::policies(&policy, &res, episodes, workers, video)?;
             if json {
                 for r in &rows {
                     println!("{}", serde_json::to_string(r)?);

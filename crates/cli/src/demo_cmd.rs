@@ -28,6 +28,9 @@ pub struct DemoArgs {
     /// Step limit per episode.
     #[arg(long, default_value_t = 500)]
     max_steps: u32,
+    /// Episode videos: of the `failures` (default), `all` or `none`.
+    #[arg(long, default_value = "failures")]
+    video: modnav_eval::media::VideoChoice,
 }
 
 /// Runs the demo and prints its tables.
@@ -36,6 +39,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     o.workers = a.workers;
     o.episodes = a.episodes;
     o.max_steps = a.max_steps;
+    o.video = a.video;
     (o.width, o.height) = parse_resolution(&a.resolution)?;
     o.encoder = EncoderChoice::from_name(&a.encoder)?;
     let pb = ProgressBar::new(0);
@@ -57,7 +61,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     pb.finish_and_clear();
     print!("{}", report.tables);
     println!(
-        "\n{} runs in {:.0} s; tables: {}, similarity map: {}, per-episode pictures: {}/runs/*/episodes/",
+        "\n{} runs in {:.0} s; tables: {}, similarity map: {}, episodes (pictures, videos): {}/runs/*/episodes.html",
         report.runs.len(),
         t0.elapsed().as_secs_f64(),
         a.out.join("tables.md").display(),

@@ -115,6 +115,12 @@ struct RunArgs {
     /// Retrieved images per query.
     #[arg(long)]
     images: Option<usize>,
+    /// Episode videos `OUT/episodes/<key>.gif`: `failures`, `all` or `none` (docs/simulation.md).
+    #[arg(long, default_value = "none")]
+    video: modnav_eval::media::VideoChoice,
+    /// Write a picture per episode `OUT/episodes/<key>.png` (title, legend, scale, world frame).
+    #[arg(long)]
+    pictures: bool,
 }
 
 pub fn run_cmd(args: EvalArgs) -> Result<()> {
@@ -188,6 +194,8 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
     }
     opts.shard = parse_shard(&a.shard)?;
     opts.fidelity = a.fidelity;
+    opts.video = a.video;
+    opts.episode_images = a.pictures;
     (opts.agent.width, opts.agent.image_height) = parse_resolution(&a.resolution)?;
     run_one(&opts)
 }
@@ -213,5 +221,9 @@ fn run_one(opts: &RunOptions) -> Result<()> {
     pb.finish_and_clear();
     print!("{}", modnav_eval::report::markdown(&summary));
     println!("results: {}", out.join("results.jsonl").display());
+    let sheet = out.join(modnav_eval::media::sheet::SHEET);
+    if sheet.is_file() {
+        println!("episodes: {}", sheet.display());
+    }
     Ok(())
 }

@@ -54,6 +54,36 @@ pub fn scale_bar(img: &mut Rgb8, x: i64, y: i64, len: i64, rgb: [u8; 3]) {
     }
 }
 
+/// Pixels per glyph cell of [`text`] at scale 1 (the 8×8 font).
+pub const GLYPH: i64 = 8;
+
+/// The width in pixels of `s` drawn by [`text`] at `scale`.
+pub fn text_width(s: &str, scale: u32) -> i64 {
+    s.chars().count() as i64 * GLYPH * scale.max(1) as i64
+}
+
+/// Writes `s` with its top-left corner at `(x, y)` in the public-domain 8×8 font (`font8x8`),
+/// `scale` pixels per font pixel; characters outside printable ASCII are drawn as `?`. Returns the
+/// x just after the last glyph.
+pub fn text(img: &mut Rgb8, x: i64, y: i64, s: &str, scale: u32, rgb: [u8; 3]) -> i64 {
+    let k = scale.max(1) as i64;
+    let mut cx = x;
+    for ch in s.chars() {
+        let code = if (' '..='~').contains(&ch) { ch as usize } else { '?' as usize };
+        let rows = font8x8::legacy::BASIC_LEGACY[code];
+        for (r, bits) in rows.iter().enumerate() {
+            for c in 0..8 {
+                if bits >> c & 1 == 1 {
+                    let (px, py) = (cx + c * k, y + r as i64 * k);
+                    fill_rect(img, px, py, px + k, py + k, rgb);
+                }
+            }
+        }
+        cx += GLYPH * k;
+    }
+    cx
+}
+
 /// A heat colour for `t ∈ [0, 1]` (dark blue → cyan → yellow → red).
 pub fn heat(t: f32) -> [u8; 3] {
     let t = t.clamp(0.0, 1.0);
@@ -107,5 +137,23 @@ mod tests {
         assert!(img.row(9).iter().all(|p| *p == [3, 3, 3]));
         assert_eq!((heat(0.0), heat(1.0)), ([20, 30, 110], [200, 30, 30]));
         assert_eq!((id_colour(0), id_colour(1)), ([0, 0, 0], palette(0)));
+    }
+
+    #[test]
+    fn text_draws_the_font_glyphs_at_their_cells() {
+        // 'I' in the 8×8 font: row 0 is 0x1E (columns 1–4 set), row 7 is empty.
+        let mut img = Rgb8::filled(40, 20, [0, 0, 0]);
+        let end = text(&mut img, 2, 3, "I?", 2, [9, 9, 9]);
+        assert_eq!(end, 2 + 2 * 16);
+        assert_eq!(text_width("I?", 2), 32);
+        let on = |x: i64, y: i64| img.get(x as u32, y as u32) == Some(&[9, 9, 9]);
+        assert!(!on(2, 3) && on(2 + 2, 3) && on(2 + 9, 4) && !on(2 + 10, 3));
+        assert!((0..16).all(|x| !on(2 + x, 3 + 14)), "row 7 of 'I' is empty");
+        // A non-ASCII character is drawn like '?'.
+        let mut a = Rgb8::filled(8, 8, [0, 0, 0]);
+        let mut b = a.clone();
+        text(&mut a, 0, 0, "é", 1, [1, 1, 1]);
+        text(&mut b, 0, 0, "?", 1, [1, 1, 1]);
+        assert_eq!(a, b);
     }
 }

@@ -109,9 +109,16 @@ impl MapPose {
 
     /// Converts a world point into the map frame anchored at `origin`.
     pub fn point_from_world(p: Vec3, origin: &Pose) -> Vec3 {
+        Self::points_from_world(origin)(p)
+    }
+
+    /// [`MapPose::point_from_world`] for many points: the anchor's yaw is taken once.
+    pub fn points_from_world(origin: &Pose) -> impl Fn(Vec3) -> Vec3 + Copy {
         let anchor = Pose::from_yaw(origin.position, origin.yaw());
-        let d = anchor.inverse_transform_point(p);
-        Vec3::new(-d.z, -d.x, d.y)
+        move |p| {
+            let d = anchor.inverse_transform_point(p);
+            Vec3::new(-d.z, -d.x, d.y)
+        }
     }
 }
 

@@ -209,18 +209,24 @@ pub struct PolicyRow {
     pub plan_ms: f64,
     /// Everything but the encoder, ms/step (render + the policy's time less encoding).
     pub cost_ms_excl_encoder: f64,
+    /// Which episodes got a video.
+    pub video: crate::media::VideoChoice,
+    /// Episode pictures and video frames, ms/step (not in the cost above).
+    pub media_ms: f64,
 }
 
 /// Runs each of `policies` at each of `resolutions` on the same `episodes` episodes of a dataset
-/// built from two generated apartments (seeds 41, 42), with wgpu sensors and `workers` workers.
+/// built from two generated apartments (seeds 41, 42), with wgpu sensors and `workers` workers,
+/// writing videos of the episodes `video` names.
 pub fn policies(
     policies: &[PolicyKind],
     resolutions: &[(u32, u32)],
     episodes: usize,
     workers: usize,
+    video: crate::media::VideoChoice,
 ) -> Result<Vec<PolicyRow>, EvalError> {
     let dir = scratch("modnav-bench-policy")?;
-    let result = policies_in(&dir, policies, resolutions, episodes, workers);
+    let result = policies_in(&dir, policies, resolutions, episodes, workers, video);
     let _ = std::fs::remove_dir_all(&dir);
     result
 }
@@ -231,6 +237,7 @@ fn policies_in(
     resolutions: &[(u32, u32)],
     episodes: usize,
     workers: usize,
+    video: crate::media::VideoChoice,
 ) -> Result<Vec<PolicyRow>, EvalError> {
     apartments(dir)?;
     let cache = dir.join("cache");
@@ -245,7 +252,7 @@ fn policies_in(
         for &p in policies {
             let run_dir = dir.join(format!("run_{}_{w}x{h}", p.name()));
             let mut o = RunOptions::new(dir.join("ds/val.json.gz"), dir.join("scenes"), run_dir);
-            (o.policy, o.workers, o.limit, o.cache) = (p, workers, Some(episodes), cache.clone());
+            (o.policy, o.workers, o.limit, o.cache, o.video) = (p, workers, Some(episodes), cache.clone(), video);
             let (s, secs) = timed_run(o, (w, h))?;
             let t = &s.time;
             rows.push(PolicyRow {
@@ -260,6 +267,8 @@ fn policies_in(
                 maps_ms: t.map_ms,
                 plan_ms: t.plan_ms,
                 cost_ms_excl_encoder: t.sim_ms + t.policy_ms - t.encode_ms,
+                video,
+                media_ms: t.media_ms,
             });
         }
     }
@@ -270,14 +279,14 @@ fn policies_in(
 /// resolution (when the oracle was measured).
 pub fn policies_markdown(rows: &[PolicyRow]) -> String {
     let mut s = String::from(
-        "| policy | resolution | workers | episodes | steps/s | render ms/step | encode | maps | plan | cost excl. encoder ms/step | × oracle |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| policy | resolution | workers | episodes | steps/s | render ms/step | encode | maps | plan | cost excl. encoder ms/step | × oracle | video | video ms/step |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n",
     );
     for r in rows {
         let oracle = rows.iter().find(|o| o.policy == "oracle" && o.width == r.width && o.height == r.height);
         let ratio =
             oracle.map_or("–".to_string(), |o| format!("{:.2}", r.cost_ms_excl_encoder / o.cost_ms_excl_encoder));
         s += &format!(
-            "| {} | {}×{} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} |\n",
+            "| {} | {}×{} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {} | {:.2} |\n",
             r.policy,
             r.width,
             r.height,
@@ -289,7 +298,9 @@ pub fn policies_markdown(rows: &[PolicyRow]) -> String {
             r.maps_ms,
             r.plan_ms,
             r.cost_ms_excl_encoder,
-            ratio
+            ratio,
+            serde_json::to_value(r.video).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+            r.media_ms
         );
     }
     s

@@ -6,7 +6,8 @@
 //!    `OUT/dataset/val.json.gz`, kept when present); the demo runs every `stride`-th episode.
 //! 3. Runs, each a resumable `modnav eval` folder under `OUT/runs/`: `oracle`, `frontier`, `random`,
 //!    `imprint` and `imprint-static` for each query mode the encoder supports (`image`; `text` and
-//!    `both` need a text tower), with catalogue retrieval and per-episode pictures.
+//!    `both` need a text tower), with catalogue retrieval, a picture per episode, a video per failed
+//!    episode (static episodes take no step: no video) and each run's contact sheet `episodes.html`.
 //! 4. Tables shaped like the thesis' Table 7.6 (dynamic: SR and SPL at 0.1/0.3/0.5/1.0 m),
 //!    Table 7.2 (static: SR@1/2/3 m and DTG for the top-1/3/5 cells) and Table 7.7 (the goal
 //!    maps' update time and memory: IMPRINT grid vs VLFM value map), and paired comparisons of the
@@ -41,6 +42,8 @@ pub struct DemoOptions {
     pub max_steps: u32,
     /// Seed of scenes, episodes and policies.
     pub seed: u64,
+    /// Episode videos (default: of the failed episodes).
+    pub video: crate::media::VideoChoice,
 }
 
 impl DemoOptions {
@@ -55,6 +58,7 @@ impl DemoOptions {
             height: 120,
             max_steps: 500,
             seed: 0,
+            video: crate::media::VideoChoice::Failures,
         }
     }
 }
@@ -153,7 +157,8 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         o.agent.image_height = opts.height;
         o.encoder = opts.encoder.clone();
         o.retrieval = RetrievalChoice::Catalog;
-        o.episode_images = policy != PolicyKind::Oracle;
+        o.episode_images = true;
+        o.video = opts.video;
         // The thesis' 1 m success distance; the oracle stops at habitat-lab's 0.1 m.
         o.metrics.success_distance = if policy == PolicyKind::Oracle { 0.1 } else { 1.0 };
         if let Some(m) = mode {

@@ -23,7 +23,7 @@
 //! The query is the category's retrieved images embedded with the run's encoder (`image` mode), as
 //! IMPRINT's image queries; text and both modes need an encoder with a text tower.
 
-use crate::policy::{Policy, PolicyTiming};
+use crate::policy::{MapView, Policy, PolicyTiming, Similarity};
 use crate::EvalError;
 use glam::{Affine2, Vec2, Vec3};
 use modnav_core::{MapPose, Pose, Rgb8, Rng};
@@ -106,6 +106,11 @@ pub const IMPRINT_THRESHOLD: f32 = 0.40;
 /// Images for a category in a scene (the run's retrieval source).
 pub type Retriever = Arc<dyn Fn(&Simulator, &str, usize) -> Result<Vec<Rgb8>, EvalError> + Send + Sync>;
 
+/// Colours of the agent's own map in pictures and videos.
+const OBSTACLE: [u8; 3] = [20, 20, 20];
+const NOT_NAVIGABLE: [u8; 3] = [120, 120, 120];
+const EXPLORED: [u8; 3] = [175, 210, 245];
+
 /// An exploration policy.
 pub struct ExplorePolicy {
     kind: ExploreKind,
@@ -125,6 +130,8 @@ pub struct ExplorePolicy {
     follower: GreedyFollower,
     plan: Option<(GridSpace, u32)>,
     trail: Vec<(f32, f32)>,
+    /// The frontier waypoints of the last decision (map frame), for pictures.
+    frontiers: Vec<(f32, f32)>,
     /// Time per part in the current episode.
     pub timing: PolicyTiming,
     /// Why the last episode could not set up its query, if it could not.
@@ -152,6 +159,7 @@ impl ExplorePolicy {
             follower: GreedyFollower::new(0.3, 0.25, 30.0),
             plan: None,
             trail: Vec::new(),
+            frontiers: Vec::new(),
             timing: PolicyTiming::default(),
             setup_error: None,
         }
@@ -175,6 +183,40 @@ impl ExplorePolicy {
     /// The episode's start pose (the map frame's anchor).
     pub fn start(&self) -> Pose {
         self.start
+    }
+
+    /// The goal map's similarity to the query in the world frame: IMPRINT's grid (and random's)
+    /// per cell, the value map's values where it has confidence.
+    fn similarity_view(&self) -> Option<Similarity<'_>> {
+        let to_map = MapPose::points_from_world(&self.start);
+        let q = self.query.as_ref()?;
+        let what = q.mode.label();
+        let (score, range): (Box<dyn Fn(Vec3) -> Option<f32> + '_>, _) = if let Some(g) = &self.grid {
+            let cells = g.config().cells;
+            let scores: HashMap<modnav_map::Cell, f32> = g.scores().into_iter().collect();
+            let range = scores.values().fold((f32::MAX, f32::MIN), |(a, b), s| (a.min(*s), b.max(*s)));
+            let f = move |p: Vec3| {
+                let m = to_map(p);
+                scores.get(&cells.cell_of(m.x, m.y)?).copied()
+            };
+            (Box::new(f), range)
+        } else {
+            let v = self.value.as_ref()?;
+            let (values, conf) = (v.values(), v.confidences());
+            let range = values
+                .data
+                .iter()
+                .zip(&conf.data)
+                .filter(|(_, c)| **c > 0.0)
+                .fold((f32::MAX, f32::MIN), |(a, b), (s, _)| (a.min(*s), b.max(*s)));
+            let f = move |p: Vec3| {
+                let m = to_map(p);
+                let c = values.spec.cell_of(m.x, m.y)?;
+                (conf.get(c)? > 0.0).then(|| values.get(c)).flatten()
+            };
+            (Box::new(f), range)
+        };
+        (range.0 <= range.1).then(|| Similarity { score, range, query: what.to_string() })
     }
 
     fn map_xy(&self, world: Vec3) -> (f32, f32) {
@@ -307,36 +349,46 @@ impl Policy for ExplorePolicy {
         self.timing
     }
 
-    fn episode_image(&self, spec: &EpisodeSpec) -> Option<Rgb8> {
+    fn map_view(&self, with_similarity: bool) -> Option<MapView<'_>> {
         let om = self.obstacle.as_ref()?;
-        let (lo, hi) = om.extent()?;
-        let gspec = om.config().grid;
-        let mut canvas = modnav_map::viz::Canvas::with_crop(gspec, lo, hi);
         let (obs, nav, ex) = (om.obstacles(), om.navigable(), om.explored());
-        canvas.paint(|c| {
+        let spec = obs.spec;
+        let to_map = MapPose::points_from_world(&self.start);
+        let cell = move |p: Vec3| {
+            let m = to_map(p);
+            spec.cell_of(m.x, m.y)
+        };
+        let layer = move |p: Vec3| {
+            let c = cell(p)?;
             if obs.get(c) == Some(true) {
-                Some([20, 20, 20])
+                Some(OBSTACLE)
             } else if nav.get(c) == Some(false) {
-                Some([110, 110, 110])
+                Some(NOT_NAVIGABLE)
             } else if ex.get(c) == Some(true) {
-                Some([190, 220, 250])
+                Some(EXPLORED)
             } else {
                 None
             }
-        });
-        canvas.path(&self.trail, [30, 130, 30]);
-        if let Some(g) = &self.grid {
-            for (_, xy, _) in g.top_k(3) {
-                canvas.dot(xy, [245, 130, 48]);
-            }
-        }
-        for p in &spec.goal_positions {
-            canvas.dot(self.map_xy(*p), [220, 20, 20]);
-        }
-        if let Some((t, _)) = self.target() {
-            canvas.dot(t, [200, 0, 200]);
-        }
-        Some(canvas.finish())
+        };
+        let world = |xy: (f32, f32)| MapPose::point_to_world(Vec3::new(xy.0, xy.1, 0.0), &self.start);
+        let top: Vec<Vec3> = match (&self.grid, &self.value) {
+            (Some(g), _) => g.top_k(3).into_iter().map(|t| world(t.1)).collect(),
+            (None, Some(v)) => v.top_k(3).into_iter().map(|t| world(t.1)).collect(),
+            _ => Vec::new(),
+        };
+        let similarity = if with_similarity { self.similarity_view() } else { None };
+        Some(MapView {
+            layer: Some(Box::new(layer)),
+            legend: vec![
+                ("obstacle (agent's map)", OBSTACLE),
+                ("not navigable (agent's map)", NOT_NAVIGABLE),
+                ("explored (agent's map)", EXPLORED),
+            ],
+            frontiers: self.frontiers.iter().map(|f| world(*f)).collect(),
+            top,
+            target: self.target.map(|t| (world(t), self.navigating)),
+            similarity,
+        })
     }
 
     fn map_bytes(&self) -> Option<usize> {
@@ -371,6 +423,7 @@ impl Policy for ExplorePolicy {
         self.navigating = false;
         self.plan = None;
         self.trail.clear();
+        self.frontiers.clear();
         self.follower = GreedyFollower::new(0.3, c.forward_step, c.turn_angle_deg);
         self.follower.escape_on_error = true;
         self.timing = PolicyTiming::default();
@@ -430,6 +483,8 @@ impl ExplorePolicy {
     fn decide(&mut self, obs: &Observation, _sim: &Simulator) -> Action {
         let agent = self.map_xy(obs.state.position);
         let frontiers = self.obstacle.as_ref().map(|o| o.frontiers()).unwrap_or_default();
+        self.frontiers.clear();
+        self.frontiers.extend(frontiers.iter().map(|f| f.xy));
         // Navigate to the best place when it is good enough, late, or nothing is left to explore.
         let best = self.best_place();
         let threshold = self.opts.threshold.or(self.encoder.navigate_threshold()).unwrap_or(IMPRINT_THRESHOLD);

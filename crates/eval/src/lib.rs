@@ -29,6 +29,7 @@ pub mod config;
 pub mod demo;
 pub mod episodes;
 pub mod explore;
+pub mod media;
 pub mod options;
 pub mod policy;
 pub mod report;

@@ -81,9 +81,12 @@ pub struct RunOptions {
     /// How `imprint-static` covers a scene.
     #[serde(default)]
     pub coverage: crate::static_map::CoverageOptions,
-    /// Write a top-down picture per episode to `episodes/<key>.png` (map policies).
+    /// Write a picture per episode to `episodes/<key>.png` (every policy; docs/simulation.md).
     #[serde(default)]
     pub episode_images: bool,
+    /// Which episodes get a video `episodes/<key>.gif` (`none`, `failures`, `all`).
+    #[serde(default)]
+    pub video: crate::media::VideoChoice,
 }
 
 fn appearance() -> EncoderChoice {
@@ -118,6 +121,7 @@ impl RunOptions {
             retrieval: RetrievalChoice::Catalog,
             coverage: Default::default(),
             episode_images: false,
+            video: crate::media::VideoChoice::None,
         }
     }
 

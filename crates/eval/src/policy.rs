@@ -20,6 +20,36 @@ pub struct PolicyTiming {
     pub plan_s: f64,
 }
 
+/// A policy's map as pictures show it: every position is a world point (Habitat frame), whatever
+/// frame the policy maps in.
+#[derive(Default)]
+pub struct MapView<'a> {
+    /// The colour of the policy's own map at a world point (`None`: nothing known there).
+    #[allow(clippy::type_complexity)]
+    pub layer: Option<Box<dyn Fn(glam::Vec3) -> Option<[u8; 3]> + 'a>>,
+    /// What each colour of `layer` means, for the legend.
+    pub legend: Vec<(&'static str, [u8; 3])>,
+    /// Frontier waypoints the policy chose from at its last decision.
+    pub frontiers: Vec<glam::Vec3>,
+    /// Its best places (IMPRINT: top cells; static: predictions; value map: best cells), best first.
+    pub top: Vec<glam::Vec3>,
+    /// The current target and whether it is a goal place (not a frontier).
+    pub target: Option<(glam::Vec3, bool)>,
+    /// The goal map's similarity to the query at a world point, in `range`.
+    pub similarity: Option<Similarity<'a>>,
+}
+
+/// A similarity layer of a [`MapView`].
+pub struct Similarity<'a> {
+    /// Score at a world point (`None`: not mapped).
+    #[allow(clippy::type_complexity)]
+    pub score: Box<dyn Fn(glam::Vec3) -> Option<f32> + 'a>,
+    /// Lowest and highest score mapped (the colour bar's ends).
+    pub range: (f32, f32),
+    /// What the query is made of (`images`, `text`, `text + images`); pictures add the goal.
+    pub query: String,
+}
+
 /// A policy the runner drives. It is reset at each episode start with a seeded generator.
 pub trait Policy: Send {
     /// The policy's name for results.
@@ -38,9 +68,10 @@ pub trait Policy: Send {
     fn timing(&self) -> PolicyTiming {
         Default::default()
     }
-    /// A top-down picture of the episode so far (map, trajectory, goals, predictions), if the
-    /// policy keeps a map.
-    fn episode_image(&self, _spec: &EpisodeSpec) -> Option<modnav_core::Rgb8> {
+    /// What the policy's map shows now, in the world frame (episode pictures and video frames
+    /// draw it; `with_similarity`: also the goal map's similarity layer, which pictures show and
+    /// video frames do not); `None` when the policy keeps no map.
+    fn map_view(&self, _with_similarity: bool) -> Option<MapView<'_>> {
         None
     }
     /// Bytes the policy's goal map (value map or IMPRINT grid) holds now (`None` without one).

@@ -102,6 +102,9 @@ pub struct StepTimes {
     pub plan_ms: f64,
     /// Of the map updates, the goal map's (value map or IMPRINT grid), ms/step.
     pub goal_map_ms: f64,
+    /// Episode pictures and video frames, ms/step (outside the simulator's and policy's times).
+    #[serde(default)]
+    pub media_ms: f64,
     /// Σ episode wall time, seconds.
     pub wall_s: f64,
 }
@@ -234,6 +237,7 @@ pub fn summarize(results: &[EpisodeResult]) -> Summary {
         map_ms: per(results.iter().map(|r| r.timing.map_s).sum()),
         plan_ms: per(results.iter().map(|r| r.timing.plan_s).sum()),
         goal_map_ms: per(results.iter().map(|r| r.timing.goal_map_s).sum()),
+        media_ms: per(results.iter().map(|r| r.timing.media_s).sum()),
         wall_s: results.iter().map(|r| r.wall_time_s).sum(),
     };
     Summary {
@@ -329,6 +333,9 @@ pub fn markdown(s: &Summary) -> String {
         "\nPer step: simulator {:.2} ms, policy {:.2} ms (encode {:.2}, map {:.2}, plan {:.2}) ({} steps, {:.1} s of episode wall time).",
         s.time.sim_ms, s.time.policy_ms, s.time.encode_ms, s.time.map_ms, s.time.plan_ms, s.time.steps, s.time.wall_s
     );
+    if s.time.media_ms > 0.0 {
+        let _ = writeln!(out, "Episode pictures and videos: {:.2} ms/step.", s.time.media_ms);
+    }
     if !s.map_bytes.mean.is_nan() || s.peak_rss_mib.is_some() {
         let map =
             if s.map_bytes.mean.is_nan() { "–".into() } else { format!("{:.3} MiB", s.map_bytes.mean / 1048576.0) };
@@ -408,7 +415,11 @@ pub fn write_reports(dir: &Path, s: &Summary) -> Result<(), EvalError> {
     json.push(b'\n');
     write(&dir.join("summary.json"), &json)?;
     write(&dir.join("summary.csv"), csv(s).as_bytes())?;
-    write(&dir.join("summary.md"), markdown(s).as_bytes())
+    let mut md = markdown(s);
+    if dir.join(crate::media::sheet::SHEET).is_file() {
+        md.push_str(&format!("\nEpisode pictures and videos: [{0}]({0}).\n", crate::media::sheet::SHEET));
+    }
+    write(&dir.join("summary.md"), md.as_bytes())
 }
 
 /// `modnav eval merge`: combines the `results.jsonl` of several run folders (e.g. Slurm shards)

@@ -25,6 +25,9 @@ pub struct Timing {
     /// Of the map updates, the goal map's (value map or IMPRINT grid).
     #[serde(default)]
     pub goal_map_s: f64,
+    /// Episode pictures and video frames (not part of the step loop's other parts).
+    #[serde(default)]
+    pub media_s: f64,
 }
 
 /// One line of `results.jsonl`.

@@ -11,6 +11,7 @@
 //! * An episode that cannot run (unknown scene, goals missing, malformed rotation, start off the
 //!   navmesh) is recorded with `"error"` and its reason.
 
+use crate::media::{self, picture, video, FloorPlan, VideoChoice};
 use crate::options::{EncoderChoice, RetrievalChoice, RunOptions, SensorChoice};
 use crate::policy::{OraclePolicy, Policy, PolicyKind};
 use crate::report::{self, summarize, Summary};
@@ -59,6 +60,8 @@ struct Worker {
     policy: Box<dyn Policy>,
     renderer: Option<Box<Renderer>>,
     sim: Option<(String, Simulator)>,
+    /// Floor plans of the episode pictures and videos, by scene and floor height (decimetres).
+    plans: BTreeMap<(String, i64), Arc<FloorPlan>>,
 }
 
 struct Shared<'a> {
@@ -177,21 +180,30 @@ fn simulator<'a>(
     }
 }
 
-impl Worker {
-    /// `episodes/<key>.png` when asked for and the policy draws one (best effort: a failure is logged).
-    fn write_image(&self, opts: &RunOptions, spec: &EpisodeSpec) {
-        if !opts.episode_images {
-            return;
-        }
-        let Some(img) = self.policy.episode_image(spec) else { return };
-        let dir = opts.out.join("episodes");
-        let name: String =
-            spec.key.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
-        if let Err(e) = modnav_core::write_atomic(&dir.join(format!("{name}.png")), &modnav_core::encode_png(&img)) {
-            tracing::warn!("episode image {}: {e}", spec.key);
+/// The floor plan of `spec`'s floor (built once per worker, scene and floor).
+fn floor_plan(
+    plans: &mut BTreeMap<(String, i64), Arc<FloorPlan>>,
+    sim: &Simulator,
+    spec: &EpisodeSpec,
+) -> Arc<FloorPlan> {
+    let y = spec.start_position.y;
+    let key = (spec.scene_id.clone(), (y * 10.0).round() as i64);
+    plans.entry(key).or_insert_with(|| Arc::new(FloorPlan::new(&sim.scene, &sim.nav, y))).clone()
+}
+
+/// `episodes/<stem>.png` and its `.json` (best effort: a failure is logged).
+fn write_picture(opts: &RunOptions, sim: &Simulator, plan: &FloorPlan, ep: picture::EpisodePicture<'_>) {
+    let (img, meta) = picture::draw(plan, &sim.nav, &ep);
+    let stem = opts.out.join("episodes").join(media::file_stem(&ep.spec.key));
+    let json = serde_json::to_vec_pretty(&meta).expect("picture meta serialises");
+    for (ext, bytes) in [("png", modnav_core::encode_png(&img)), ("json", json)] {
+        if let Err(e) = modnav_core::write_atomic(&stem.with_extension(ext), &bytes) {
+            tracing::warn!("episode picture {}: {e}", ep.spec.key);
         }
     }
+}
 
+impl Worker {
     fn run(&mut self, shared: &Shared<'_>, spec: &EpisodeSpec) -> EpisodeResult {
         let opts = shared.opts;
         let fail = |why: String| {
@@ -218,30 +230,76 @@ impl Worker {
         if let Some(why) = self.policy.setup_error() {
             return fail(why.to_string());
         }
+        let tm = Instant::now();
+        let media = opts.episode_images || opts.video != VideoChoice::None;
+        let plan = media.then(|| floor_plan(&mut self.plans, sim, spec));
+        let mut trail = Vec::new();
+        let mut media_s = tm.elapsed().as_secs_f64();
         if let Some(pred) = self.policy.static_predictions() {
-            self.write_image(opts, spec);
-            return static_result(spec, self.policy.as_ref(), &pred, t0);
+            let mut r = static_result(spec, self.policy.as_ref(), &pred, t0);
+            if let (Some(plan), true) = (&plan, opts.episode_images) {
+                let ep = picture::EpisodePicture { spec, result: &r, trail: &[], view: self.policy.map_view(true) };
+                write_picture(opts, sim, plan, ep);
+                r.timing.media_s = tm.elapsed().as_secs_f64();
+            }
+            return r;
         }
+        let tm = Instant::now();
+        let query = match opts.policy {
+            PolicyKind::Oracle => "none (the oracle plans on the true navmesh)".to_string(),
+            _ => format!("{} of \"{}\"", opts.explore.query_mode.label(), spec.category),
+        };
+        let (w, h) = (sim.config.width, sim.config.image_height);
+        let mut rec = match (&plan, opts.video) {
+            (Some(plan), VideoChoice::All | VideoChoice::Failures) => {
+                Some(video::VideoRecorder::new(plan, &sim.nav, spec, w, h, sim.config.max_depth))
+            }
+            _ => None,
+        };
+        if media {
+            trail.push(obs.state.position);
+        }
+        media_s += tm.elapsed().as_secs_f64();
         let mut timing = Timing::default();
+        let mut last: Option<&'static str> = None;
         while !task.is_done() {
             let tp = Instant::now();
             let action = self.policy.act(&obs, sim);
             timing.policy_s += tp.elapsed().as_secs_f64();
+            if let (Some(r), Some(plan)) = (&mut rec, &plan) {
+                let tm = Instant::now();
+                let cap = video::Caption::after(&task.measures, last, &query);
+                r.push(plan.y, spec, &obs, self.policy.map_view(false).as_ref(), &trail, &cap);
+                media_s += tm.elapsed().as_secs_f64();
+            }
+            last = Some(action.name());
             let ts = Instant::now();
             match task.step(sim, action) {
                 Ok(o) => obs = o.observation,
                 Err(e) => return fail(format!("step {}: {e}", task.measures.steps)),
             }
             timing.sim_s += ts.elapsed().as_secs_f64();
+            if media {
+                trail.push(obs.state.position);
+            }
         }
+        let tm = Instant::now();
+        let video_bytes = match (rec.take(), &plan) {
+            (Some(mut r), Some(plan)) => {
+                let cap = video::Caption::after(&task.measures, last, &query);
+                r.push(plan.y, spec, &obs, self.policy.map_view(false).as_ref(), &trail, &cap);
+                Some(r.finish())
+            }
+            _ => None,
+        };
+        media_s += tm.elapsed().as_secs_f64();
         let final_position = sim.state().position.to_array();
         let pt = self.policy.timing();
         (timing.encode_s, timing.map_s, timing.plan_s, timing.goal_map_s) =
             (pt.encode_s, pt.map_s, pt.plan_s, pt.goal_map_s);
-        self.write_image(opts, spec);
         let m = &task.measures;
         let finite = |v: f32| v.is_finite().then_some(v as f64);
-        EpisodeResult {
+        let mut result = EpisodeResult {
             key: spec.key.clone(),
             episode_id: spec.episode_id.clone(),
             scene_id: spec.scene_id.clone(),
@@ -255,14 +313,28 @@ impl Worker {
             steps: m.steps,
             path_length: m.path_length as f64,
             collisions: m.collisions,
-            wall_time_s: t0.elapsed().as_secs_f64(),
+            wall_time_s: 0.0,
             timing,
             error: None,
             map_bytes: self.policy.map_bytes().map(|b| b as u64),
             stop_called: Some(m.stop_called),
             final_position: Some(final_position),
             static_eval: None,
+        };
+        let tm = Instant::now();
+        let stem = opts.out.join("episodes").join(media::file_stem(&spec.key));
+        if let Some(bytes) = video_bytes.filter(|_| opts.video == VideoChoice::All || !m.success) {
+            if let Err(e) = modnav_core::write_atomic(&stem.with_extension("gif"), &bytes) {
+                tracing::warn!("episode video {}: {e}", spec.key);
+            }
         }
+        if let (Some(plan), true) = (&plan, opts.episode_images) {
+            let ep = picture::EpisodePicture { spec, result: &result, trail: &trail, view: self.policy.map_view(true) };
+            write_picture(opts, sim, plan, ep);
+        }
+        result.timing.media_s = media_s + tm.elapsed().as_secs_f64();
+        result.wall_time_s = t0.elapsed().as_secs_f64();
+        result
     }
 }
 
@@ -393,7 +465,8 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     let render = match opts.sensors {
         SensorChoice::None => false,
         SensorChoice::Gpu => true,
-        SensorChoice::Auto => probe.needs_images(),
+        // Videos show the observations, so a run with videos renders them.
+        SensorChoice::Auto => probe.needs_images() || opts.video != VideoChoice::None,
     };
     drop(probe);
     let scenes = todo.iter().filter_map(|s| s.as_ref().ok()).map(|s| (s.scene_id.clone(), OnceLock::new())).collect();
@@ -412,6 +485,7 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
                 policy: make_policy(opts, &maps).expect("built once before the workers"),
                 renderer: None,
                 sim: None,
+                plans: BTreeMap::new(),
             },
             |w, item| {
                 let r = match item {
@@ -438,6 +512,9 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     all.sort_by(|a, b| a.key.cmp(&b.key));
     all.dedup_by(|a, b| a.key == b.key);
     crate::results::write_results(&results_path, &all)?;
+    if opts.episode_images || opts.video != VideoChoice::None || opts.out.join("episodes").is_dir() {
+        media::sheet::write_sheet(&opts.out, &all)?;
+    }
     let mut summary = summarize(&all);
     summary.peak_rss_mib = modnav_core::fs::peak_rss_bytes().map(|b| b as f64 / 1048576.0);
     report::write_reports(&opts.out, &summary)?;

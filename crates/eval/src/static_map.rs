@@ -141,57 +141,6 @@ impl SceneMap {
         Ok(all)
     }
 
-    /// A picture of floor `floor`'s similarity to `query` (heat from the lowest to the highest
-    /// score; grey: not embedded), with `goals` (red) and `predictions` (orange) in world space.
-    pub fn similarity_image(
-        &self,
-        floor: usize,
-        query: &Query,
-        goals: &[Vec3],
-        predictions: &[Vec3],
-    ) -> Option<modnav_core::Rgb8> {
-        let f = self.floors.get(floor)?;
-        f.grid.check_query(query).ok()?;
-        let scores = f.grid.scores_for(query);
-        let cells = f.grid.config().cells;
-        let (lo, hi) = scores.iter().fold((f32::MAX, f32::MIN), |(a, b), (_, s)| (a.min(*s), b.max(*s)));
-        let fine = modnav_map::grid::GridSpec::centred(0.1, 60.0, modnav_map::grid::Centring::Corner);
-        let to_fine = |c: modnav_map::Cell| {
-            let (x, y) = cells.center(c);
-            fine.cell_of(x, y)
-        };
-        let fine_cells: Vec<modnav_map::Cell> = scores.iter().filter_map(|(c, _)| to_fine(*c)).collect();
-        let (mut a, mut b) =
-            (modnav_map::Cell { ix: i32::MAX, iy: i32::MAX }, modnav_map::Cell { ix: i32::MIN, iy: i32::MIN });
-        let half = (0.5 * cells.cell_m / fine.cell_m).ceil() as i32;
-        for c in &fine_cells {
-            a = modnav_map::Cell { ix: a.ix.min(c.ix - half), iy: a.iy.min(c.iy - half) };
-            b = modnav_map::Cell { ix: b.ix.max(c.ix + half), iy: b.iy.max(c.iy + half) };
-        }
-        let mut canvas = modnav_map::viz::Canvas::with_crop(fine, a, b);
-        let lookup: std::collections::BTreeMap<modnav_map::Cell, f32> = scores.iter().copied().collect();
-        canvas.paint(|c| {
-            let (x, y) = fine.center(c);
-            let cell = cells.cell_of(x, y)?;
-            let s = *lookup.get(&cell)?;
-            Some(modnav_core::draw::heat(if hi > lo { (s - lo) / (hi - lo) } else { 1.0 }))
-        });
-        let map_xy = |p: &Vec3| {
-            let m = MapPose::point_from_world(*p, &f.anchor);
-            (m.x, m.y)
-        };
-        for p in &f.poses {
-            canvas.dot(map_xy(p), [90, 90, 90]);
-        }
-        for p in predictions {
-            canvas.dot(map_xy(p), [245, 130, 48]);
-        }
-        for p in goals {
-            canvas.dot(map_xy(p), [220, 20, 20]);
-        }
-        Some(canvas.finish())
-    }
-
     /// Embedded cells over all floors.
     pub fn cells(&self) -> usize {
         self.floors.iter().map(|f| f.grid.len()).sum()
@@ -320,17 +269,35 @@ impl crate::Policy for StaticPolicy {
     fn timing(&self) -> PolicyTiming {
         self.timing
     }
-    fn episode_image(&self, spec: &modnav_sim::EpisodeSpec) -> Option<modnav_core::Rgb8> {
+    fn map_view(&self, _with_similarity: bool) -> Option<crate::policy::MapView<'_>> {
         let map = self.map.as_ref()?;
         let q = self.query.as_ref()?;
         let pred: Vec<Vec3> = self.predictions.as_ref()?.iter().map(|p| p.0).collect();
         // The floor of the best prediction.
-        let floor = map
+        let f = map
             .floors
             .iter()
-            .position(|f| pred.first().is_some_and(|p| (p.y - f.anchor.position.y).abs() < 0.5))
-            .unwrap_or(0);
-        map.similarity_image(floor, q, &spec.goal_positions, &pred)
+            .find(|f| pred.first().is_some_and(|p| (p.y - f.anchor.position.y).abs() < 0.5))
+            .or(map.floors.first())?;
+        f.grid.check_query(q).ok()?;
+        let cells = f.grid.config().cells;
+        let scores: std::collections::HashMap<modnav_map::Cell, f32> = f.grid.scores_for(q).into_iter().collect();
+        let range = scores.values().fold((f32::MAX, f32::MIN), |(a, b), s| (a.min(*s), b.max(*s)));
+        let to_map = MapPose::points_from_world(&f.anchor);
+        let score = move |p: Vec3| {
+            let m = to_map(p);
+            scores.get(&cells.cell_of(m.x, m.y)?).copied()
+        };
+        let what = q.mode.label();
+        Some(crate::policy::MapView {
+            top: pred,
+            similarity: (range.0 <= range.1).then(|| crate::policy::Similarity {
+                score: Box::new(score),
+                range,
+                query: what.to_string(),
+            }),
+            ..Default::default()
+        })
     }
 
     fn map_bytes(&self) -> Option<usize> {

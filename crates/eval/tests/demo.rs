@@ -1,5 +1,6 @@
-//! The demo end to end at a small size: scenes, dataset, every run, the three tables and the
-//! similarity picture; a second call reuses everything and prints the same tables.
+//! The demo end to end at a small size: scenes, dataset, every run, the three tables, the
+//! similarity picture, episode pictures, videos of failures and contact sheets; a second call
+//! reuses everything and prints the same tables.
 
 use modnav_eval::demo::{run_demo, DemoOptions};
 use modnav_eval::PolicyKind;
@@ -31,6 +32,18 @@ fn demo_runs_every_policy_and_writes_its_tables() {
     }
     assert_eq!(std::fs::read_to_string(dir.path().join("tables.md")).unwrap(), a.tables);
     assert!(std::fs::read(dir.path().join("similarity.png")).unwrap().starts_with(b"\x89PNG"));
+    // By default: a picture per episode, a video per failed episode (static ones take no step),
+    // and each run's contact sheet.
+    for r in &a.runs {
+        let run = dir.path().join("runs").join(&r.name);
+        assert!(run.join("episodes.html").is_file(), "{}: contact sheet", r.name);
+        for e in modnav_eval::results::read_results(&run.join("results.jsonl"), false).unwrap() {
+            let stem = run.join("episodes").join(modnav_eval::media::file_stem(&e.key));
+            assert!(stem.with_extension("png").is_file(), "{}: picture of {}", r.name, e.key);
+            let video = r.policy != PolicyKind::ImprintStatic && e.success == Some(false);
+            assert_eq!(stem.with_extension("gif").is_file(), video, "{}: video of {}", r.name, e.key);
+        }
+    }
     let b = run_demo(&o, &|_, _| {}).unwrap();
     assert_eq!(a.tables, b.tables, "a second call resumes every run and changes nothing");
 }

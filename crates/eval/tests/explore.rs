@@ -2,7 +2,8 @@
 //! rendered observations, the appearance encoder and catalogue retrieval: no errors, finite metrics,
 //! and the same seed gives the same results.
 
-use modnav_dataset::builder::{build, BuildOptions, Los};
+mod common;
+
 use modnav_eval::results::read_results;
 use modnav_eval::PolicyKind;
 use modnav_eval::{run, RunOptions};
@@ -14,16 +15,7 @@ fn exploration_policies_run_and_are_reproducible() {
     }
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();
-    modnav_scene::synth::generate(
-        &modnav_scene::synth::GenOptions { seed: 71, rooms: 3, floors: 1, detail: 1 },
-        &root.join("scenes"),
-    )
-    .unwrap();
-    let mut b = BuildOptions::new(root.join("scenes"), root.join("ds"));
-    b.rare = true;
-    b.los = Los::Raycast;
-    b.cache = root.join("cache");
-    build(&b, &|_| {}).unwrap();
+    common::apartment_and_dataset(root);
     let opts = |policy: PolicyKind, out: &str| {
         let mut o = RunOptions::new(root.join("ds/val.json.gz"), root.join("scenes"), root.join(out));
         o.policy = policy;
@@ -53,7 +45,10 @@ fn exploration_policies_run_and_are_reproducible() {
             assert!(r.stop_called.is_some() && r.map_bytes.is_some_and(|b| b > 0));
         }
         assert_eq!(s.at_distances.len(), 4);
-        let png = std::fs::read_dir(root.join(name).join("episodes")).unwrap().count();
+        let png = std::fs::read_dir(root.join(name).join("episodes"))
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "png"))
+            .count();
         assert_eq!(png, 2, "one picture per episode");
     }
     // Static: the scene is mapped once; every episode gets 5 ranked predictions and the table.

@@ -146,7 +146,7 @@ impl ObstacleMap {
         for i in 0..=n_rays {
             let a = yaw - hfov / 2.0 + hfov * i as f32 / n_rays as f32;
             let (obstacles, explored, extent) = (&self.obstacles, &mut self.explored, &mut self.extent);
-            raster::march(&spec, x, y, a, range, |c| {
+            raster::march_exact(&spec, x, y, a, range, |c| {
                 if obstacles.get(c) == Some(true) {
                     return false;
                 }

@@ -29,6 +29,17 @@ pub enum QueryMode {
     Both,
 }
 
+impl QueryMode {
+    /// What a query of this mode is made of, for captions: `text`, `images`, `text + images`.
+    pub fn label(self) -> &'static str {
+        match self {
+            QueryMode::Text => "text",
+            QueryMode::Image => "images",
+            QueryMode::Both => "text + images",
+        }
+    }
+}
+
 /// A query: a text embedding and retrieved image embeddings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Query {

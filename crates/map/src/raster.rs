@@ -148,6 +148,63 @@ pub fn march(spec: &GridSpec, x: f32, y: f32, angle: f32, range: f32, mut visit:
     }
 }
 
+/// Walks every cell the segment from `(x, y)` along heading `angle` for `range` metres crosses, in
+/// order (Amanatides and Woo's traversal), calling `visit` for each; stops (after visiting it) when
+/// `visit` returns false, or at the grid's edge. Consecutive cells share an edge (a ray through a
+/// corner steps along x first), so a ray never passes between two diagonally adjacent cells — a
+/// wall mapped as a staircase of cells (any wall not aligned with the grid) stops it, where
+/// [`march`]'s half-cell samples can slip through the staircase's corners.
+pub fn march_exact(spec: &GridSpec, x: f32, y: f32, angle: f32, range: f32, mut visit: impl FnMut(Cell) -> bool) {
+    let off = match spec.centring {
+        crate::grid::Centring::Corner => 0.0,
+        crate::grid::Centring::Lattice => 0.5,
+    };
+    // Continuous grid coordinates: cell (ix, iy) covers [ix, ix + 1) × [iy, iy + 1).
+    let (u, v) = (x / spec.cell_m + spec.origin_x as f32 + off, y / spec.cell_m + spec.origin_y as f32 + off);
+    if !(u.is_finite() && v.is_finite()) {
+        return;
+    }
+    let (dx, dy) = (angle.cos(), angle.sin());
+    let len = range / spec.cell_m;
+    let (mut ix, mut iy) = (u.floor() as i32, v.floor() as i32);
+    let step = |d: f32| if d > 0.0 { 1 } else { -1 };
+    let (sx, sy) = (step(dx), step(dy));
+    // Distance along the ray to the first x / y cell boundary, and between boundaries.
+    let first = |p: f32, i: i32, d: f32| {
+        if d == 0.0 {
+            f32::INFINITY
+        } else if d > 0.0 {
+            ((i + 1) as f32 - p) / d
+        } else {
+            (i as f32 - p) / d
+        }
+    };
+    let (mut tx, mut ty) = (first(u, ix, dx), first(v, iy, dy));
+    let (ddx, ddy) = (
+        if dx == 0.0 { f32::INFINITY } else { 1.0 / dx.abs() },
+        if dy == 0.0 { f32::INFINITY } else { 1.0 / dy.abs() },
+    );
+    loop {
+        let c = Cell { ix, iy };
+        if !spec.contains(c) || !visit(c) {
+            return;
+        }
+        if tx <= ty {
+            if tx > len {
+                return;
+            }
+            ix += sx;
+            tx += ddx;
+        } else {
+            if ty > len {
+                return;
+            }
+            iy += sy;
+            ty += ddy;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -201,5 +258,52 @@ mod tests {
         }
         let (_, n) = components(&g);
         assert_eq!(n, 3);
+    }
+
+    #[test]
+    fn exact_march_walks_edge_connected_cells_and_cannot_cross_a_diagonal_wall() {
+        let spec = GridSpec {
+            cell_m: 0.05,
+            width: 200,
+            height: 200,
+            origin_x: 100,
+            origin_y: 100,
+            centring: Centring::Corner,
+        };
+        // A wall of cells touching only at corners: ix + iy = 230 (a staircase, as a wall at 45°
+        // to the grid is mapped).
+        let wall = |c: Cell| c.ix + c.iy == 230;
+        let (mut exact_leaks, mut half_leaks) = (0, 0);
+        for k in 0..200 {
+            let a = 0.05 + 1.47 * k as f32 / 199.0; // headings between the +x and +y axes
+            let mut cells = Vec::new();
+            march_exact(&spec, 0.012, 0.031, a, 4.0, |c| {
+                cells.push(c);
+                !wall(c)
+            });
+            // Consecutive cells share an edge.
+            assert!(cells.windows(2).all(|w| (w[0].ix - w[1].ix).abs() + (w[0].iy - w[1].iy).abs() == 1));
+            // The walk starts in the start's cell and ends on the wall, never beyond it.
+            assert_eq!(cells[0], spec.cell_of(0.012, 0.031).unwrap());
+            assert!(wall(*cells.last().unwrap()), "heading {a}: stopped at {:?}", cells.last());
+            exact_leaks += cells.iter().filter(|c| c.ix + c.iy > 230).count();
+            march(&spec, 0.012, 0.031, a, 4.0, |c| {
+                half_leaks += (c.ix + c.iy > 230) as usize;
+                !wall(c)
+            });
+        }
+        assert_eq!(exact_leaks, 0);
+        assert!(
+            half_leaks > 0,
+            "the half-cell march slips through the staircase (why the obstacle map uses the exact one)"
+        );
+        // Without a wall the walk covers the segment: it ends in the cell of the end point.
+        let mut last = None;
+        march_exact(&spec, 0.0, 0.0, 0.3, 2.0, |c| {
+            last = Some(c);
+            true
+        });
+        let end = spec.cell_of(2.0 * 0.3f32.cos(), 2.0 * 0.3f32.sin()).unwrap();
+        assert_eq!(last, Some(end));
     }
 }

@@ -64,8 +64,14 @@ frontier drawn at random, so `imprint` against `random` isolates what similarity
 exploration adds. The built-in encoders have no text tower, so only the `image` query mode runs.
 Ablations (`modnav eval --config … --sweep KEY=V1,V2,…`) are described in docs/simulation.md.
 
-Example pictures: `docs/example_episode.png` (an IMPRINT episode) and
-`docs/example_similarity.png` (a static similarity map).""")
+Every run folder under `out/results/<encoder>/runs/` holds a picture per episode, a video per
+failed episode and the contact sheet `episodes.html` (docs/simulation.md). Example pictures:
+`docs/example_episode.png` (an IMPRINT episode) and `docs/example_similarity.png` (a static
+episode with its similarity map).""")
 PY
 mv docs/results.md.tmp docs/results.md
+# The example pictures: the first IMPRINT episode and the first static similarity map.
+first=$(ls "$out/appearance/runs/imprint-image/episodes/"*.png | head -1)
+cp "$first" docs/example_episode.png
+cp "$out/appearance/similarity.png" docs/example_similarity.png
 echo "[results] wrote docs/results.md" >&2

@@ -155,7 +155,7 @@ mod tests {
     #[test]
     fn file_then_sets_override_defaults() {
         let (_d, p) = write(
-            "dataset = \"d/val.json.gz\"\nscenes = \"s\"\nout = \"o\"\npolicy = \"imprint\"\nworkers = 2\n\
+            "dataset = \"d/val.json.gz\"\nscenes = \"s\"\nout = \"o\"\npolicy = \"imprint\"\nworkers = 2\nvideo = \"failures\"\n\
              [explore]\nimages = 5\n[agent]\nwidth = 96\n",
         );
         let o = load(Some(&p), &["explore.cell_m=0.5".into(), "policy=random".into(), "shard=[1, 4]".into()]).unwrap();
@@ -164,6 +164,7 @@ mod tests {
         assert_eq!(o.policy, crate::PolicyKind::Random);
         assert_eq!(o.shard, (1, 4));
         assert_eq!(o.agent.width, 96);
+        assert_eq!(o.video, crate::media::VideoChoice::Failures);
         // Untouched fields keep their defaults.
         assert_eq!(o.agent.image_height, 480);
         assert_eq!(o.max_steps, 500);

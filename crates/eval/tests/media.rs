@@ -36,6 +36,20 @@ fn pixel(f: &WorldFrame, x: f32, z: f32) -> (u32, u32) {
     )
 }
 
+/// Every `href` and `src` of the page resolves to a file under `out`; returns how many there are.
+fn links_resolve(out: &Path, html: &str) -> usize {
+    let mut links = 0;
+    for attr in ["href=\"", "src=\""] {
+        for (i, _) in html.match_indices(attr) {
+            let rest = &html[i + attr.len()..];
+            let target = &rest[..rest.find('"').unwrap()];
+            assert!(out.join(target).is_file(), "{target} resolves");
+            links += 1;
+        }
+    }
+    links
+}
+
 #[test]
 fn pictures_put_goal_start_and_path_where_the_episode_was_and_the_sheet_links_resolve() {
     let dir = tempfile::tempdir().unwrap();
@@ -106,15 +120,7 @@ fn pictures_put_goal_start_and_path_where_the_episode_was_and_the_sheet_links_re
     // The contact sheet: one row per episode, every link and image resolves to a file.
     let html = std::fs::read_to_string(out.join("episodes.html")).unwrap();
     assert_eq!(html.matches("<tr><td>").count(), rs.len());
-    let mut links = 0;
-    for attr in ["href=\"", "src=\""] {
-        for (i, _) in html.match_indices(attr) {
-            let rest = &html[i + attr.len()..];
-            let target = &rest[..rest.find('"').unwrap()];
-            assert!(out.join(target).is_file(), "{target} resolves");
-            links += 1;
-        }
-    }
+    let links = links_resolve(&out, &html);
     assert_eq!(links, 2 * rs.len(), "a link and a thumbnail per picture (no videos asked for)");
     assert!(!html.contains("<script src") && !html.contains("http"), "no external script or resource");
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
@@ -188,5 +194,7 @@ fn videos_have_a_frame_per_observation_and_failures_get_theirs() {
         assert_eq!(stem(&out, r).with_extension("gif").is_file(), r.success == Some(false), "{}", r.key);
     }
     let html = std::fs::read_to_string(out.join("episodes.html")).unwrap();
-    assert_eq!(html.matches(">video</a>").count(), rs.iter().filter(|r| r.success == Some(false)).count());
+    let failed = rs.iter().filter(|r| r.success == Some(false)).count();
+    assert_eq!(html.matches(">video</a>").count(), failed);
+    assert_eq!(links_resolve(&out, &html), failed, "no pictures asked for: the links are the videos");
 }

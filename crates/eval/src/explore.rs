@@ -190,33 +190,23 @@ impl ExplorePolicy {
     fn similarity_view(&self) -> Option<Similarity<'_>> {
         let to_map = MapPose::points_from_world(&self.start);
         let q = self.query.as_ref()?;
-        let what = q.mode.label();
-        let (score, range): (Box<dyn Fn(Vec3) -> Option<f32> + '_>, _) = if let Some(g) = &self.grid {
-            let cells = g.config().cells;
-            let scores: HashMap<modnav_map::Cell, f32> = g.scores().into_iter().collect();
-            let range = scores.values().fold((f32::MAX, f32::MIN), |(a, b), s| (a.min(*s), b.max(*s)));
-            let f = move |p: Vec3| {
-                let m = to_map(p);
-                scores.get(&cells.cell_of(m.x, m.y)?).copied()
-            };
-            (Box::new(f), range)
-        } else {
-            let v = self.value.as_ref()?;
-            let (values, conf) = (v.values(), v.confidences());
-            let range = values
-                .data
-                .iter()
-                .zip(&conf.data)
-                .filter(|(_, c)| **c > 0.0)
-                .fold((f32::MAX, f32::MIN), |(a, b), (s, _)| (a.min(*s), b.max(*s)));
-            let f = move |p: Vec3| {
-                let m = to_map(p);
-                let c = values.spec.cell_of(m.x, m.y)?;
-                (conf.get(c)? > 0.0).then(|| values.get(c)).flatten()
-            };
-            (Box::new(f), range)
+        if let Some(g) = &self.grid {
+            return Similarity::of_cells(g.scores(), g.config().cells, to_map, q.mode);
+        }
+        let v = self.value.as_ref()?;
+        let (values, conf) = (v.values(), v.confidences());
+        let range = values
+            .data
+            .iter()
+            .zip(&conf.data)
+            .filter(|(_, c)| **c > 0.0)
+            .fold((f32::MAX, f32::MIN), |(a, b), (s, _)| (a.min(*s), b.max(*s)));
+        let score = move |p: Vec3| {
+            let m = to_map(p);
+            let c = values.spec.cell_of(m.x, m.y)?;
+            (conf.get(c)? > 0.0).then(|| values.get(c)).flatten()
         };
-        (range.0 <= range.1).then(|| Similarity { score, range, query: what.to_string() })
+        (range.0 <= range.1).then(|| Similarity { score: Box::new(score), range, query: q.mode.label().to_string() })
     }
 
     fn map_xy(&self, world: Vec3) -> (f32, f32) {

@@ -50,6 +50,25 @@ pub struct Similarity<'a> {
     pub query: String,
 }
 
+impl<'a> Similarity<'a> {
+    /// The similarity of per-cell `scores` on the grid `cells` of a map frame (`to_map`: world →
+    /// that frame) for a query of `mode`; `None` when no cell is scored.
+    pub fn of_cells(
+        scores: Vec<(modnav_map::Cell, f32)>,
+        cells: modnav_map::grid::GridSpec,
+        to_map: impl Fn(glam::Vec3) -> glam::Vec3 + 'a,
+        mode: modnav_map::QueryMode,
+    ) -> Option<Self> {
+        let scores: std::collections::HashMap<modnav_map::Cell, f32> = scores.into_iter().collect();
+        let range = scores.values().fold((f32::MAX, f32::MIN), |(a, b), s| (a.min(*s), b.max(*s)));
+        let score = move |p: glam::Vec3| {
+            let m = to_map(p);
+            scores.get(&cells.cell_of(m.x, m.y)?).copied()
+        };
+        (range.0 <= range.1).then(|| Similarity { score: Box::new(score), range, query: mode.label().to_string() })
+    }
+}
+
 /// A policy the runner drives. It is reset at each episode start with a seeded generator.
 pub trait Policy: Send {
     /// The policy's name for results.

@@ -280,24 +280,10 @@ impl crate::Policy for StaticPolicy {
             .find(|f| pred.first().is_some_and(|p| (p.y - f.anchor.position.y).abs() < 0.5))
             .or(map.floors.first())?;
         f.grid.check_query(q).ok()?;
-        let cells = f.grid.config().cells;
-        let scores: std::collections::HashMap<modnav_map::Cell, f32> = f.grid.scores_for(q).into_iter().collect();
-        let range = scores.values().fold((f32::MAX, f32::MIN), |(a, b), s| (a.min(*s), b.max(*s)));
         let to_map = MapPose::points_from_world(&f.anchor);
-        let score = move |p: Vec3| {
-            let m = to_map(p);
-            scores.get(&cells.cell_of(m.x, m.y)?).copied()
-        };
-        let what = q.mode.label();
-        Some(crate::policy::MapView {
-            top: pred,
-            similarity: (range.0 <= range.1).then(|| crate::policy::Similarity {
-                score: Box::new(score),
-                range,
-                query: what.to_string(),
-            }),
-            ..Default::default()
-        })
+        let similarity =
+            crate::policy::Similarity::of_cells(f.grid.scores_for(q), f.grid.config().cells, to_map, q.mode);
+        Some(crate::policy::MapView { top: pred, similarity, ..Default::default() })
     }
 
     fn map_bytes(&self) -> Option<usize> {

@@ -207,9 +207,14 @@ impl FloorPlan {
         Self { y, lo: lo - 0.5, hi: hi + 0.5, walls }
     }
 
-    /// The drawing's bounds grown to include `points` (with 0.5 m to spare).
-    pub fn bounds_with(&self, points: &[Vec3]) -> (Vec2, Vec2) {
-        points.iter().fold((self.lo, self.hi), |(lo, hi), p| (lo.min(p.xz() - 0.5), hi.max(p.xz() + 0.5)))
+    /// The drawing's bounds for `spec`'s episode: grown to include its start, the goals on this
+    /// floor and the agent's positions `trail` (with 0.5 m to spare).
+    pub fn episode_bounds(&self, spec: &modnav_sim::EpisodeSpec, trail: &[Vec3]) -> (Vec2, Vec2) {
+        let goals = spec.goal_positions.iter().filter(|g| (g.y - self.y).abs() < 2.0);
+        std::iter::once(&spec.start_position)
+            .chain(trail)
+            .chain(goals)
+            .fold((self.lo, self.hi), |(lo, hi), p| (lo.min(p.xz() - 0.5), hi.max(p.xz() + 0.5)))
     }
 
     /// The floor's navigable area painted into `img` at `frame` (background elsewhere in the

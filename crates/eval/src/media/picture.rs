@@ -97,10 +97,7 @@ fn result_line(r: &EpisodeResult) -> String {
 /// Draws the picture of one episode.
 pub fn draw(plan: &FloorPlan, nav: &Navigator, ep: &EpisodePicture<'_>) -> (Rgb8, PictureMeta) {
     let spec = ep.spec;
-    let mut pts: Vec<Vec3> = vec![spec.start_position];
-    pts.extend(ep.trail.iter().copied());
-    pts.extend(spec.goal_positions.iter().filter(|g| (g.y - plan.y).abs() < 2.0));
-    let (lo, hi) = plan.bounds_with(&pts);
+    let (lo, hi) = plan.episode_bounds(spec, ep.trail);
     let frame0 = WorldFrame::fit(lo, hi, PANEL_PX);
     let title = [
         format!("{} | episode {} | goal \"{}\"", spec.scene_id, spec.episode_id, spec.category),
@@ -165,7 +162,7 @@ pub fn draw(plan: &FloorPlan, nav: &Navigator, ep: &EpisodePicture<'_>) -> (Rgb8
     plan.paint_floor(nav, &map, &mut img);
     paint_layer(&mut img, &map, plan.y, view.and_then(|v| v.layer.as_deref()), 1);
     plan.paint_walls(&map, &mut img, 2);
-    draw_marks(&mut img, &map, spec, ep.trail, view);
+    draw_marks_scaled(&mut img, &map, spec, ep.trail, view, 1.0);
 
     // Similarity panel and its colour bar.
     if let (Some(s), Some(f)) = (sim, simf) {
@@ -272,8 +269,4 @@ pub(crate) fn draw_marks_scaled(
     for g in &spec.goal_positions {
         disc_in(img, f, *g, r(R_GOAL), marks::GOAL);
     }
-}
-
-fn draw_marks(img: &mut Rgb8, f: &WorldFrame, spec: &EpisodeSpec, trail: &[Vec3], view: Option<&MapView<'_>>) {
-    draw_marks_scaled(img, f, spec, trail, view, 1.0);
 }

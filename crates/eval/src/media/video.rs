@@ -135,9 +135,7 @@ impl VideoRecorder {
     /// A recorder for observations of `w`×`h` pixels on `plan`'s floor (bounds grown to `spec`'s
     /// start and goals).
     pub fn new(plan: &FloorPlan, nav: &Navigator, spec: &EpisodeSpec, w: u32, h: u32, max_depth: f32) -> Self {
-        let mut pts = vec![spec.start_position];
-        pts.extend(spec.goal_positions.iter().filter(|g| (g.y - plan.y).abs() < 2.0));
-        let (lo, hi) = plan.bounds_with(&pts);
+        let (lo, hi) = plan.episode_bounds(spec, &[]);
         let side = (2 * h).min(MAP_MAX_PX).max(h);
         let fit = WorldFrame::fit(lo, hi, side);
         // Centre the map in its side × side panel.

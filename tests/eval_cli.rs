@@ -138,3 +138,116 @@ fn a_toml_run_configuration_with_set_and_sweep() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("agent.widht"));
 }
+
+/// A SearXNG-shaped image search on 127.0.0.1: `/search?…&format=json&categories=images&pageno=N`
+/// answers 3 image results on page 1 and none after; `/img/K.png` serves a solid PNG. Returns the
+/// base URL and the request counter.
+fn searxng_stub() -> (String, std::sync::Arc<std::sync::atomic::AtomicUsize>) {
+    use std::io::{BufRead, BufReader, Write};
+    use std::sync::atomic::Ordering;
+    let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let base = format!("http://{}", l.local_addr().unwrap());
+    let hits = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let (b, h) = (base.clone(), hits.clone());
+    std::thread::spawn(move || {
+        for s in l.incoming() {
+            let Ok(mut s) = s else { continue };
+            h.fetch_add(1, Ordering::SeqCst);
+            let mut r = BufReader::new(s.try_clone().unwrap());
+            let mut line = String::new();
+            let _ = r.read_line(&mut line);
+            loop {
+                let mut hdr = String::new();
+                if r.read_line(&mut hdr).is_err() || hdr == "\r\n" || hdr.is_empty() {
+                    break;
+                }
+            }
+            let path = line.split_whitespace().nth(1).unwrap_or("/").to_string();
+            let (ct, body): (&str, Vec<u8>) = if path.starts_with("/search?") {
+                let page1 =
+                    path.contains("pageno=1") && path.contains("format=json") && path.contains("categories=images");
+                let items: Vec<String> = if page1 {
+                    (0..3).map(|k| format!("{{\"img_src\": \"{b}/img/{k}.png\"}}")).collect()
+                } else {
+                    vec![]
+                };
+                ("application/json", format!("{{\"results\": [{}]}}", items.join(",")).into_bytes())
+            } else {
+                let k: u8 = path.trim_start_matches("/img/").trim_end_matches(".png").parse().unwrap_or(0);
+                let im = image::RgbImage::from_pixel(32, 32, image::Rgb([60 * k, 200 - 50 * k, 90]));
+                let mut png = std::io::Cursor::new(Vec::new());
+                im.write_to(&mut png, image::ImageFormat::Png).unwrap();
+                ("image/png", png.into_inner())
+            };
+            let head = format!(
+                "HTTP/1.1 200 OK\r\nContent-Type: {ct}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+                body.len()
+            );
+            let _ = s.write_all(head.as_bytes());
+            let _ = s.write_all(&body);
+        }
+    });
+    (base, hits)
+}
+
+#[test]
+fn web_retrieval_runs_is_recorded_replays_offline_and_names_an_uncached_query() {
+    use std::sync::atomic::Ordering;
+    let d = tempfile::tempdir().unwrap();
+    let p = |s: &str| d.path().join(s);
+    ok(modnav().args(["scene", "gen", "--seed", "33", "--rooms", "2", "--out"]).arg(p("scenes")));
+    ok(modnav()
+        .args(["dataset", "build", "--rare", "--los", "raycast", "--seed", "3", "--scenes"])
+        .arg(p("scenes"))
+        .arg("--out")
+        .arg(p("ds"))
+        .arg("--cache")
+        .arg(p("cache")));
+    let (base, hits) = searxng_stub();
+    let eval = |out: &str, cache: &str, offline: bool| {
+        let mut c = modnav();
+        c.env("MODNAV_CACHE", p(cache))
+            .args(["eval", "--agent", "imprint", "--retrieval", "web", "--web-provider", "searxng", "--web-url", &base])
+            .args(["--images", "3", "--limit", "2", "--max-steps", "8", "--resolution", "64x48", "--dataset"])
+            .arg(p("ds/val.json.gz"))
+            .arg("--scenes")
+            .arg(p("scenes"))
+            .arg("--cache")
+            .arg(p("cache"))
+            .arg("--out")
+            .arg(p(out));
+        if offline {
+            c.arg("--offline");
+        }
+        c
+    };
+    ok(&mut eval("online", "rc", false));
+    let online = results(&p("online/results.jsonl"));
+    assert_eq!(online.len(), 2);
+    assert!(online.iter().all(|r| r["error"].is_null()), "{online:?}");
+    // Every query's images are recorded with their URLs.
+    let log = std::fs::read_to_string(p("online/retrieval.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = log.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert!(!lines.is_empty());
+    for l in &lines {
+        assert_eq!(l["source"], "searxng");
+        let urls: Vec<&str> =
+            l["images"].as_array().unwrap().iter().map(|i| i["provenance"].as_str().unwrap()).collect();
+        assert_eq!(urls, (0..3).map(|k| format!("{base}/img/{k}.png")).collect::<Vec<_>>());
+    }
+    let queries: std::collections::BTreeSet<&str> = lines.iter().map(|l| l["query"].as_str().unwrap()).collect();
+    assert!(online.iter().all(|r| queries.contains(r["category"].as_str().unwrap())));
+    // Offline replay: no request, the same episodes and metrics.
+    let before = hits.load(Ordering::SeqCst);
+    ok(&mut eval("replay", "rc", true));
+    assert_eq!(hits.load(Ordering::SeqCst), before, "an offline replay made a request");
+    assert_eq!(results(&p("replay/results.jsonl")), online);
+    // An empty cache offline: the run stops before any episode, naming the first query.
+    let out = eval("empty", "empty-cache", true).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("is not in the retrieval cache") && queries.iter().any(|q| err.contains(q)), "{err}");
+    assert!(
+        !p("empty/results.jsonl").exists() || std::fs::read_to_string(p("empty/results.jsonl")).unwrap().is_empty()
+    );
+}

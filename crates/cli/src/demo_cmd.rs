@@ -13,7 +13,7 @@ pub struct DemoArgs {
     /// Output folder (scenes, dataset, runs, tables.md, similarity.png); kept parts are reused.
     #[arg(long, default_value = "out/demo")]
     out: PathBuf,
-    /// Encoder: `appearance` (built in), `efficientnet` (installed by the set-up step) or a model.toml.
+    /// Encoder: `appearance` (built in), `efficientnet` or `conse` (installed by the set-up step; conse has a text tower, so the demo adds text and both rows) or a model.toml.
     #[arg(long, default_value = "appearance")]
     encoder: String,
     /// Worker threads.
@@ -31,6 +31,19 @@ pub struct DemoArgs {
     /// Episode videos: of the `failures` (default), `all` or `none`.
     #[arg(long, default_value = "failures")]
     video: modnav_eval::media::VideoChoice,
+    /// Query images: `catalog` (held-out models, never the goal), `catalog-self` (the goal's own
+    /// model: an upper bound), `web` or a folder DIR/<query>/ (as `modnav eval --retrieval`).
+    #[arg(long, default_value = "catalog")]
+    retrieval: String,
+    /// Web search of `--retrieval web`: google, searxng or generic (as `modnav eval`).
+    #[arg(long)]
+    web_provider: Option<String>,
+    /// The web search's URL (SearXNG's base URL, or a generic template).
+    #[arg(long)]
+    web_url: Option<String>,
+    /// Replay the retrieval cache only (no network).
+    #[arg(long)]
+    offline: bool,
 }
 
 /// Runs the demo and prints its tables.
@@ -42,6 +55,12 @@ pub fn run(a: DemoArgs) -> Result<()> {
     o.video = a.video;
     (o.width, o.height) = parse_resolution(&a.resolution)?;
     o.encoder = EncoderChoice::from_name(&a.encoder)?;
+    o.retrieval = modnav_eval::options::RetrievalChoice::from_name(&a.retrieval);
+    if let Some(p) = a.web_provider {
+        o.web.provider = p;
+    }
+    o.web.url = a.web_url;
+    o.web.offline = a.offline;
     let pb = ProgressBar::new(0);
     pb.set_style(
         ProgressStyle::with_template("{prefix:>22} [{bar:30}] {pos}/{len} episodes {msg} [{elapsed}]")

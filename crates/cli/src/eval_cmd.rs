@@ -103,12 +103,26 @@ struct RunArgs {
     /// Navmesh cache folder.
     #[arg(long)]
     cache: Option<PathBuf>,
-    /// Encoder of the exploration policies: `appearance`, `efficientnet` (installed by the set-up step) or a model.toml.
+    /// Encoder of the exploration policies: `appearance`, `efficientnet` or `conse` (installed by the set-up step; conse has a text tower) or a model.toml.
     #[arg(long, default_value = "appearance")]
     encoder: String,
-    /// Query images: `catalog` (renders of the object) or a folder DIR/<category>/*.jpg|png.
+    /// Query images: `catalog` (held-out models that fit the description, never the goal), `catalog-self` (the goal's own model: an upper bound), `web` (see --web-provider) or a folder DIR/<query>/*.jpg|png (`modnav retrieve --out DIR` writes it).
     #[arg(long, default_value = "catalog")]
     retrieval: String,
+    /// Web search of `--retrieval web`: `google` (GOOGLE_API_KEY, GOOGLE_CSE_ID), `searxng` (with
+    /// --web-url BASE) or `generic` (--web-url TEMPLATE); more keys with `--set web.KEY=VALUE`.
+    #[arg(long)]
+    web_provider: Option<String>,
+    /// The web search's URL: SearXNG's base URL, or the template of a generic provider.
+    #[arg(long)]
+    web_url: Option<String>,
+    /// Replay the retrieval cache only (no network); the run stops before its first episode
+    /// naming the first query the cache lacks.
+    #[arg(long)]
+    offline: bool,
+    /// What IMPRINT queries with: `text` (needs a text tower, e.g. --encoder conse), `image` or `both`.
+    #[arg(long)]
+    query_mode: Option<String>,
     /// Navigate when the best place scores at least this (IMPRINT: 0.40).
     #[arg(long)]
     threshold: Option<f32>,
@@ -159,6 +173,7 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
         };
         for mut p in points {
             p.options.resume |= a.resume;
+            p.options.web.offline |= a.offline;
             if p.options.dataset.as_os_str().is_empty() || p.options.out.as_os_str().is_empty() {
                 bail!("the run configuration needs `dataset`, `scenes` and `out`");
             }
@@ -183,6 +198,19 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
     opts.limit = a.limit;
     opts.encoder = EncoderChoice::from_name(&a.encoder)?;
     opts.retrieval = RetrievalChoice::from_name(&a.retrieval);
+    if let Some(p) = a.web_provider {
+        opts.web.provider = p;
+    }
+    opts.web.url = a.web_url;
+    opts.web.offline = a.offline;
+    if let Some(m) = a.query_mode {
+        opts.explore.query_mode = match m.as_str() {
+            "text" => modnav_map::QueryMode::Text,
+            "image" => modnav_map::QueryMode::Image,
+            "both" => modnav_map::QueryMode::Both,
+            _ => bail!("--query-mode {m}: expected text, image or both"),
+        };
+    }
     if let Some(t) = a.threshold {
         opts.explore.threshold = Some(t);
     }

@@ -6,8 +6,10 @@ use std::path::PathBuf;
 
 mod args;
 mod bench;
+mod calibrate_cmd;
 mod dataset_cmd;
 mod demo_cmd;
+mod embed_cmd;
 mod eval_cmd;
 mod nav_cmd;
 mod render_cmd;
@@ -74,9 +76,13 @@ enum Command {
         command: dataset_cmd::DatasetCommand,
     },
     /// Evaluate a policy on an ObjectNav dataset (parallel, resumable, shardable); `eval merge`.
-    Eval(eval_cmd::EvalArgs),
+    Eval(Box<eval_cmd::EvalArgs>),
     /// The end-to-end demo: scenes, long-tail episodes, every policy, the thesis-shaped tables.
     Demo(demo_cmd::DemoArgs),
+    /// Measure IMPRINT's navigate threshold for an encoder and query mode on a dataset.
+    Calibrate(calibrate_cmd::CalibrateArgs),
+    /// What an encoder sees: texts and images embedded side by side, their similarities.
+    Embed(embed_cmd::EmbedArgs),
     /// Images for text queries (web search with a cache, a folder, or the object's own model).
     Retrieve(retrieve_cmd::RetrieveArgs),
     /// Asset preprocessing.
@@ -168,9 +174,11 @@ fn run(cli: Cli) -> Result<()> {
         Command::Nav { command } => nav_cmd::run(command),
         Command::Episodes { command } => dataset_cmd::episodes(command),
         Command::Dataset { command } => dataset_cmd::dataset(command),
-        Command::Eval(args) => eval_cmd::run_cmd(args),
+        Command::Eval(args) => eval_cmd::run_cmd(*args),
         Command::Demo(args) => demo_cmd::run(args),
         Command::Retrieve(args) => retrieve_cmd::run(args),
+        Command::Embed(args) => embed_cmd::run(args),
+        Command::Calibrate(args) => calibrate_cmd::run(args),
         Command::Render { scene, position, rotation, width, height, hfov, out } => {
             render_cmd::render(&scene, position, rotation, (width, height, hfov), &out)
         }

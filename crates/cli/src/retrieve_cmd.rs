@@ -16,7 +16,8 @@ pub struct RetrieveArgs {
     /// Images per query.
     #[arg(long, default_value_t = 15)]
     n: usize,
-    /// Source: web (search API + cache), dir (DIR/<query>/*.jpg|png), catalog (render the object).
+    /// Source: web (search API + cache), dir (DIR/<query>/*.jpg|png), catalog (held-out models that
+    /// fit the description, never the goal) or catalog-self (the object's own model: an upper bound).
     #[arg(long, default_value = "web")]
     source: String,
     /// Read only the cache (web).
@@ -43,7 +44,8 @@ pub struct RetrieveArgs {
     /// Scene of the catalog source.
     #[arg(long)]
     scene: Option<PathBuf>,
-    /// Write the images as PNG files into this folder.
+    /// Write the images as PNG files into this folder, as OUT/<query>/NN.png (what `--retrieval OUT`
+    /// and the `dir` source read).
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -73,12 +75,14 @@ pub fn run(a: RetrieveArgs) -> Result<()> {
         "dir" => {
             Box::new(modnav_retrieve::folder::FolderSource { root: a.dir.context("--source dir needs --dir DIR")? })
         }
-        "catalog" => {
-            let scene = a.scene.context("--source catalog needs --scene SCENE")?;
+        "catalog" | "catalog-self" => {
+            use modnav_retrieve::catalog::{CatalogMode, CatalogSource};
+            let scene = a.scene.with_context(|| format!("--source {} needs --scene SCENE", a.source))?;
             let s = modnav_scene::load_scene(&scene, None)?;
-            Box::new(modnav_retrieve::catalog::CatalogSource::new(Arc::new(s), 224, 0)?)
+            let mode = if a.source == "catalog" { CatalogMode::HeldOut } else { CatalogMode::OwnModel };
+            Box::new(CatalogSource::new(Arc::new(s), 224, 0, mode)?)
         }
-        s => bail!("unknown --source {s} (expected web, dir or catalog)"),
+        s => bail!("unknown --source {s} (expected web, dir, catalog or catalog-self)"),
     };
     for q in &a.queries {
         let t0 = std::time::Instant::now();
@@ -92,9 +96,9 @@ pub fn run(a: RetrieveArgs) -> Result<()> {
         for (i, r) in got.images.iter().enumerate() {
             println!("  {} {}×{} {}", &r.sha256[..12], r.image.width, r.image.height, r.provenance);
             if let Some(dir) = &a.out {
-                std::fs::create_dir_all(dir)?;
-                let slug: String = q.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
-                modnav_core::write_atomic(&dir.join(format!("{slug}_{i:02}.png")), &modnav_core::encode_png(&r.image))?;
+                // The layout the `dir` source reads: DIR/<query>/NN.png.
+                let d = modnav_retrieve::folder::FolderSource::query_dir(dir, q);
+                modnav_core::write_atomic(&d.join(format!("{i:02}.png")), &modnav_core::encode_png(&r.image))?;
             }
         }
         for e in &got.errors {

@@ -94,8 +94,8 @@ impl Encoder for AppearanceEncoder {
     }
     /// 0.60: on generated scenes with catalogue queries, the cells scoring above it are the
     /// target's about half of the time (docs/results.md); everyday scenes score 0.40–0.60.
-    fn navigate_threshold(&self) -> Option<f32> {
-        Some(APPEARANCE_THRESHOLD)
+    fn navigate_threshold(&self, mode: &str) -> Option<f32> {
+        (mode == "image").then_some(APPEARANCE_THRESHOLD)
     }
     fn supports_text(&self) -> bool {
         false

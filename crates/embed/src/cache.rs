@@ -43,8 +43,8 @@ impl<E: Encoder> Encoder for CachedEncoder<E> {
     fn dim(&self) -> usize {
         self.inner.dim()
     }
-    fn navigate_threshold(&self) -> Option<f32> {
-        self.inner.navigate_threshold()
+    fn navigate_threshold(&self, mode: &str) -> Option<f32> {
+        self.inner.navigate_threshold(mode)
     }
     fn supports_text(&self) -> bool {
         self.inner.supports_text()
@@ -77,5 +77,8 @@ impl<E: Encoder> Encoder for CachedEncoder<E> {
     }
     fn embed_text(&self, texts: &[&str]) -> Result<Vec<Embedding>> {
         self.inner.embed_text(texts)
+    }
+    fn image_classes(&self, images: &[Rgb8], top: usize) -> Result<Option<crate::ImageClasses>> {
+        self.inner.image_classes(images, top)
     }
 }

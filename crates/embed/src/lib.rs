@@ -6,15 +6,18 @@
 //!   over a spatial pyramid. No text tower.
 //! * [`onnx::OnnxEncoder`] — ONNX Runtime (`ort`, loaded from `ORT_DYLIB_PATH` or the set-up
 //!   step's `.tools/onnxruntime/`, see [`onnx::runtime_library`]) running CLIP-style
-//!   exports described by a [`manifest::Manifest`] (`model.toml`).
+//!   exports described by a [`manifest::Manifest`] (`model.toml`), and ConSE surrogates (a
+//!   classifier's top-class probabilities × the text embeddings of the class names, `[conse]`).
 //! * [`cache::CachedEncoder`] — a content-hash cache of image embeddings in front of any encoder.
 //! * [`bench`] — embeddings per second (`modnav bench embed`).
+//! * [`inspect`] — texts and images side by side in one encoder's space (`modnav embed`).
 //! * [`tiny`] — tiny ONNX models written byte by byte (no protobuf library), with the same
 //!   input/output contract as CLIP exports, for tests.
 
 pub mod appearance;
 pub mod bench;
 pub mod cache;
+pub mod inspect;
 pub mod manifest;
 pub mod onnx;
 pub mod preprocess;
@@ -29,6 +32,9 @@ use modnav_core::Rgb8;
 
 /// An embedding vector.
 pub type Embedding = Vec<f32>;
+
+/// Per image, its most probable classes as (name, probability), largest first (ConSE encoders).
+pub type ImageClasses = Vec<Vec<(String, f32)>>;
 
 /// Why an encoder could not embed.
 #[derive(Debug, thiserror::Error)]
@@ -71,8 +77,15 @@ pub trait Encoder: Send + Sync {
     /// Embeds a batch of texts; [`EmbedError::NoText`] without a text tower.
     fn embed_text(&self, texts: &[&str]) -> Result<Vec<Embedding>>;
     /// The query–cell similarity at which IMPRINT switches to navigating, calibrated for this
-    /// encoder's embedding space (IMPRINT's 0.40 is for BLIP-2's); `None` when not calibrated.
-    fn navigate_threshold(&self) -> Option<f32> {
+    /// encoder's embedding space and query `mode` (`"image"`, `"text"` or `"both"`: text–image
+    /// and image–image similarities have different scales) — IMPRINT's 0.40 is for BLIP-2's;
+    /// `None` when not calibrated (`modnav calibrate` measures it).
+    fn navigate_threshold(&self, _mode: &str) -> Option<f32> {
         None
+    }
+    /// For encoders whose image embedding goes through class names (ConSE), each image's `top`
+    /// most probable classes with their probabilities; `None` for others.
+    fn image_classes(&self, _images: &[Rgb8], _top: usize) -> Result<Option<ImageClasses>> {
+        Ok(None)
     }
 }

@@ -14,6 +14,8 @@
 //! mean = [0.48145466, 0.4578275, 0.40821073]   # on [0, 1] values
 //! std = [0.26862954, 0.26130258, 0.27577711]
 //!
+//! navigate_threshold = { image = 0.77, text = 0.30, both = 0.73 }  # optional (or one number: image)
+//!
 //! [text]                           # optional
 //! file = "textual.onnx"
 //! tokenizer = "tokenizer.json"     # Hugging Face tokenizers format
@@ -22,7 +24,17 @@
 //! output = "text_embeds"
 //! max_length = 77
 //! pad_id = 0
+//! pad = "max_length"               # or "longest": pad a batch to its longest text (BERT-style models)
+//!
+//! [conse]                          # optional: a ConSE zero-shot surrogate (see docs/encoders.md)
+//! labels = "imagenet_labels.txt"   # one class name per line, in the classifier's output order
+//! label_embeddings = "imagenet_labels.f32"  # rows × dim little-endian f32: text(prompt(label)), normalised
+//! prompt = "a photo of a {}"       # documents how the rows were made
+//! top = 5                          # classes per image
 //! ```
+//!
+//! With `[conse]`, `image.output` names the classifier's logits: an image's embedding is
+//! `normalise(Σ over its top classes of p_c · label_embeddings[c])` with `p = softmax(logits)`.
 
 use modnav_core::InputError;
 use serde::Deserialize;
@@ -91,6 +103,76 @@ pub struct TextTower {
     /// Padding token id.
     #[serde(default)]
     pub pad_id: i64,
+    /// How texts are padded: to `max_length` (CLIP exports with a fixed length) or to the longest
+    /// text of the batch (models with a dynamic sequence axis).
+    #[serde(default)]
+    pub pad: Padding,
+}
+
+/// How a text batch is padded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Padding {
+    /// Every text to `max_length` tokens.
+    #[default]
+    MaxLength,
+    /// To the longest text of the batch (at most `max_length`).
+    Longest,
+}
+
+/// Navigate thresholds: one for image queries, or one per query mode.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Thresholds {
+    /// Image queries only.
+    Image(f32),
+    /// Per query mode.
+    PerMode {
+        /// Image queries.
+        #[serde(default)]
+        image: Option<f32>,
+        /// Text queries.
+        #[serde(default)]
+        text: Option<f32>,
+        /// Text and images.
+        #[serde(default)]
+        both: Option<f32>,
+    },
+}
+
+impl Thresholds {
+    /// The threshold of `mode` (`image`, `text`, `both`).
+    pub fn for_mode(&self, mode: &str) -> Option<f32> {
+        match (self, mode) {
+            (Thresholds::Image(t), "image") => Some(*t),
+            (Thresholds::Image(_), _) => None,
+            (Thresholds::PerMode { image, .. }, "image") => *image,
+            (Thresholds::PerMode { text, .. }, "text") => *text,
+            (Thresholds::PerMode { both, .. }, "both") => *both,
+            _ => None,
+        }
+    }
+}
+
+fn five() -> usize {
+    5
+}
+
+/// A ConSE zero-shot surrogate (Norouzi et al. 2014): image embeddings are probability-weighted
+/// sums of the text embeddings of the classifier's class names.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Conse {
+    /// Class names, one per line, in the classifier's output order.
+    pub labels: PathBuf,
+    /// `labels × dim` little-endian f32 rows: the text tower's embeddings of `prompt(label)`.
+    pub label_embeddings: PathBuf,
+    /// The prompt the rows were made with (`{}` = the class name); for reports.
+    #[serde(default)]
+    pub prompt: String,
+    /// Classes weighted per image.
+    #[serde(default = "five")]
+    pub top: usize,
 }
 
 /// A model manifest.
@@ -109,9 +191,13 @@ pub struct Manifest {
     /// Text tower.
     #[serde(default)]
     pub text: Option<TextTower>,
-    /// IMPRINT's navigate threshold calibrated for this model (see `Encoder::navigate_threshold`).
+    /// ConSE label space (the image tower then outputs class logits).
     #[serde(default)]
-    pub navigate_threshold: Option<f32>,
+    pub conse: Option<Conse>,
+    /// IMPRINT's navigate threshold calibrated for this model (see `Encoder::navigate_threshold`):
+    /// one number (image queries), or `{ image = …, text = …, both = … }`.
+    #[serde(default)]
+    pub navigate_threshold: Option<Thresholds>,
     /// The folder the manifest is in (set when read).
     #[serde(skip)]
     pub dir: PathBuf,
@@ -147,11 +233,21 @@ impl Manifest {
             }
         }
         let files = std::iter::once(("image.file", &m.image.file))
-            .chain(m.text.iter().flat_map(|t| [("text.file", &t.file), ("text.tokenizer", &t.tokenizer)]));
+            .chain(m.text.iter().flat_map(|t| [("text.file", &t.file), ("text.tokenizer", &t.tokenizer)]))
+            .chain(
+                m.conse
+                    .iter()
+                    .flat_map(|c| [("conse.labels", &c.labels), ("conse.label_embeddings", &c.label_embeddings)]),
+            );
         for (field, f) in files {
             if !m.dir.join(f).is_file() {
                 return Err(InputError::new(path, field, "an existing file next to the manifest")
                     .found(m.dir.join(f).display()));
+            }
+        }
+        if let Some(c) = &m.conse {
+            if c.top == 0 {
+                return Err(InputError::new(path, "conse.top", "a positive number of classes").found(0));
             }
         }
         Ok(m)

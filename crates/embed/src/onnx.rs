@@ -2,7 +2,7 @@
 //! `ORT_DYLIB_PATH`, else from the set-up step's `.tools/onnxruntime/` ([`runtime_library`]; the
 //! set-up command installs it from the PyPI `onnxruntime` wheel).
 
-use crate::manifest::Manifest;
+use crate::manifest::{Manifest, Padding};
 use crate::preprocess::Preprocess;
 use crate::{EmbedError, Embedding, Encoder, Result};
 use modnav_core::vector::normalize as l2_normalize;
@@ -63,7 +63,49 @@ pub struct OnnxEncoder {
     pub manifest: Manifest,
     image: Mutex<Session>,
     text: Option<(Mutex<Session>, tokenizers::Tokenizer)>,
+    labels: Option<LabelSpace>,
     pre: Preprocess,
+}
+
+/// A ConSE label space: class names and their text embeddings (rows of `dim`).
+struct LabelSpace {
+    names: Vec<String>,
+    rows: Vec<f32>,
+}
+
+fn read_label_space(m: &Manifest) -> Result<Option<LabelSpace>> {
+    let Some(c) = &m.conse else { return Ok(None) };
+    let lp = m.dir.join(&c.labels);
+    let names: Vec<String> = std::fs::read_to_string(&lp)
+        .map_err(|e| modnav_core::InputError::new(&lp, "", "class names, one per line").found(e))?
+        .lines()
+        .map(|l| l.trim().to_string())
+        .filter(|l| !l.is_empty())
+        .collect();
+    let ep = m.dir.join(&c.label_embeddings);
+    let bytes = std::fs::read(&ep)
+        .map_err(|e| modnav_core::InputError::new(&ep, "", "little-endian f32 label embeddings").found(e))?;
+    if bytes.len() != names.len() * m.dim * 4 {
+        return Err(modnav_core::InputError::new(
+            &ep,
+            "conse.label_embeddings",
+            format!("{} labels × dim {} × 4 bytes = {} bytes", names.len(), m.dim, names.len() * m.dim * 4),
+        )
+        .found(format!("{} bytes", bytes.len()))
+        .into());
+    }
+    let rows = bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    Ok(Some(LabelSpace { names, rows }))
+}
+
+/// The `top` largest probabilities of `softmax(logits)` as (class index, probability), largest first.
+pub fn top_probabilities(logits: &[f32], top: usize) -> Vec<(usize, f32)> {
+    let max = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let exp: Vec<f64> = logits.iter().map(|&l| ((l - max) as f64).exp()).collect();
+    let sum: f64 = exp.iter().sum();
+    let mut idx: Vec<usize> = (0..logits.len()).collect();
+    idx.sort_by(|&a, &b| exp[b].total_cmp(&exp[a]).then(a.cmp(&b)));
+    idx.into_iter().take(top).map(|i| (i, (exp[i] / sum) as f32)).collect()
 }
 
 impl OnnxEncoder {
@@ -75,14 +117,20 @@ impl OnnxEncoder {
         let text = match &m.text {
             None => None,
             Some(t) => {
-                let tok = tokenizers::Tokenizer::from_file(m.dir.join(&t.tokenizer)).map_err(|e| {
+                let mut tok = tokenizers::Tokenizer::from_file(m.dir.join(&t.tokenizer)).map_err(|e| {
                     EmbedError::Model { model: m.dir.join(&t.tokenizer).display().to_string(), message: e.to_string() }
+                })?;
+                tok.with_padding(None);
+                tok.with_truncation(None).map_err(|e| EmbedError::Model {
+                    model: m.dir.join(&t.tokenizer).display().to_string(),
+                    message: e.to_string(),
                 })?;
                 Some((Mutex::new(session(&env, &m.dir.join(&t.file))?), tok))
             }
         };
         let pre = Preprocess { size: m.image.size, resize_short: m.image.resize, mean: m.image.mean, std: m.image.std };
-        Ok(Self { manifest: m, image, text, pre })
+        let labels = read_label_space(&m)?;
+        Ok(Self { manifest: m, image, text, labels, pre })
     }
 
     fn err(&self, message: impl std::fmt::Display) -> EmbedError {
@@ -112,6 +160,43 @@ impl OnnxEncoder {
         Ok(y.chunks(row).map(|c| c.to_vec()).collect())
     }
 
+    /// For a ConSE model, each image's most probable classes (name, probability), largest first;
+    /// `None` for other models.
+    pub fn top_classes(&self, images: &[Rgb8], top: usize) -> Result<Option<crate::ImageClasses>> {
+        let Some(space) = &self.labels else { return Ok(None) };
+        let rows = self.image_output(images, &self.manifest.image.output)?;
+        Ok(Some(
+            rows.iter()
+                .map(|l| top_probabilities(l, top).into_iter().map(|(i, p)| (space.names[i].clone(), p)).collect())
+                .collect(),
+        ))
+    }
+
+    fn conse(&self, space: &LabelSpace, logits: Vec<Vec<f32>>) -> Result<Vec<Embedding>> {
+        let top = self.manifest.conse.as_ref().map_or(5, |c| c.top);
+        let d = self.manifest.dim;
+        logits
+            .into_iter()
+            .map(|l| {
+                if l.len() != space.names.len() {
+                    return Err(self.err(format!(
+                        "the classifier output `{}` has {} classes, conse.labels lists {}",
+                        self.manifest.image.output,
+                        l.len(),
+                        space.names.len()
+                    )));
+                }
+                let mut e = vec![0f32; d];
+                for (c, p) in top_probabilities(&l, top) {
+                    for (x, r) in e.iter_mut().zip(&space.rows[c * d..(c + 1) * d]) {
+                        *x += p * r;
+                    }
+                }
+                Ok(e)
+            })
+            .collect()
+    }
+
     fn finish(&self, mut rows: Vec<Vec<f32>>) -> Result<Vec<Embedding>> {
         for r in &mut rows {
             if r.len() != self.manifest.dim {
@@ -136,15 +221,24 @@ impl Encoder for OnnxEncoder {
     fn dim(&self) -> usize {
         self.manifest.dim
     }
-    fn navigate_threshold(&self) -> Option<f32> {
-        self.manifest.navigate_threshold
+    fn navigate_threshold(&self, mode: &str) -> Option<f32> {
+        self.manifest.navigate_threshold.as_ref().and_then(|t| t.for_mode(mode))
     }
     fn supports_text(&self) -> bool {
         self.text.is_some()
     }
+    fn image_classes(&self, images: &[Rgb8], top: usize) -> Result<Option<crate::ImageClasses>> {
+        self.top_classes(images, top)
+    }
     fn embed_images(&self, images: &[Rgb8]) -> Result<Vec<Embedding>> {
         let rows = self.image_output(images, &self.manifest.image.output)?;
-        self.finish(rows)
+        match &self.labels {
+            Some(space) => {
+                let e = self.conse(space, rows)?;
+                self.finish(e)
+            }
+            None => self.finish(rows),
+        }
     }
     fn embed_text(&self, texts: &[&str]) -> Result<Vec<Embedding>> {
         let (Some((sess, tok)), Some(cfg)) = (&self.text, &self.manifest.text) else {
@@ -153,11 +247,17 @@ impl Encoder for OnnxEncoder {
         if texts.is_empty() {
             return Ok(Vec::new());
         }
-        let l = cfg.max_length;
+        // The tokenizer's own padding/truncation is off (see `open`): ids are the text's tokens,
+        // truncated here to max_length and padded below to max_length or the batch's longest.
+        let encs = texts.iter().map(|t| tok.encode(*t, true).map_err(|e| self.err(e))).collect::<Result<Vec<_>>>()?;
+        let longest = encs.iter().map(|e| e.get_ids().len()).max().unwrap_or(0).min(cfg.max_length);
+        let l = match cfg.pad {
+            Padding::MaxLength => cfg.max_length,
+            Padding::Longest => longest.max(1),
+        };
         let mut ids = vec![cfg.pad_id; texts.len() * l];
         let mut mask = vec![0i64; texts.len() * l];
-        for (i, t) in texts.iter().enumerate() {
-            let enc = tok.encode(*t, true).map_err(|e| self.err(e))?;
+        for (i, enc) in encs.iter().enumerate() {
             for (j, id) in enc.get_ids().iter().take(l).enumerate() {
                 ids[i * l + j] = *id as i64;
                 mask[i * l + j] = 1;

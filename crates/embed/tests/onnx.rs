@@ -168,3 +168,73 @@ fn efficientnet_lite0_classifies_the_darknet_photos() {
     assert!((f[0].iter().map(|x| x * x).sum::<f32>() - 1.0).abs() < 1e-4);
     let _ = imgs;
 }
+
+/// A ConSE model on the tiny towers: the image tower's 4 outputs are class logits over 4 labels
+/// whose text embeddings are written beside it (2-d rows); top = 2.
+fn write_conse(dir: &Path, pad: &str) -> PathBuf {
+    let p = write_model(dir, true, 2);
+    let rows: [[f32; 2]; 4] = [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.6, 0.8]];
+    std::fs::write(dir.join("labels.txt"), "red\nmug\nteal\nvase\n").unwrap();
+    std::fs::write(dir.join("labels.f32"), rows.iter().flatten().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>())
+        .unwrap();
+    let toml =
+        std::fs::read_to_string(&p).unwrap().replace("max_length = 8\n", &format!("max_length = 8\npad = \"{pad}\"\n"));
+    std::fs::write(&p, toml + "\n[conse]\nlabels = \"labels.txt\"\nlabel_embeddings = \"labels.f32\"\ntop = 2\n")
+        .unwrap();
+    p
+}
+
+#[test]
+fn conse_image_embedding_is_the_probability_weighted_label_sum() {
+    if !runtime_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let enc = OnnxEncoder::open(&write_conse(dir.path(), "max_length")).unwrap();
+    assert_eq!(enc.dim(), 2);
+    let rows: [[f32; 2]; 4] = [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.6, 0.8]];
+    for c in [[200u8, 30, 30], [10, 120, 240], [90, 200, 60]] {
+        // By hand: logits = normalised colour · W (not normalised), softmax, the two largest.
+        let x: Vec<f32> = (0..3).map(|k| (c[k] as f32 / 255.0 - MEAN[k]) / STD[k]).collect();
+        let logits: Vec<f32> = (0..DIM).map(|j| (0..3).map(|k| x[k] * W[k * DIM + j]).sum()).collect();
+        let z: f32 = logits.iter().map(|l| l.exp()).sum();
+        let mut order: Vec<usize> = (0..4).collect();
+        order.sort_by(|a, b| logits[*b].total_cmp(&logits[*a]));
+        let mut want = [0f32; 2];
+        for &i in &order[..2] {
+            let p = logits[i].exp() / z;
+            want[0] += p * rows[i][0];
+            want[1] += p * rows[i][1];
+        }
+        let want = unit(want.to_vec());
+        let got = &enc.embed_images(&[solid(40, 40, c)]).unwrap()[0];
+        assert!((got[0] - want[0]).abs() < 1e-4 && (got[1] - want[1]).abs() < 1e-4, "{c:?}: {got:?} vs {want:?}");
+        let top = enc.top_classes(&[solid(40, 40, c)], 2).unwrap().unwrap();
+        assert_eq!(top[0][0].0, ["red", "mug", "teal", "vase"][order[0]]);
+    }
+}
+
+#[test]
+fn longest_padding_gives_the_same_text_embeddings_as_max_length() {
+    if !runtime_available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_model(dir.path(), true, DIM);
+    let fixed = OnnxEncoder::open(&p).unwrap();
+    let toml = std::fs::read_to_string(&p).unwrap().replace("max_length = 8\n", "max_length = 8\npad = \"longest\"\n");
+    std::fs::write(&p, toml).unwrap();
+    let longest = OnnxEncoder::open(&p).unwrap();
+    let texts = ["red mug vase", "teal", "mug mug mug mug mug mug mug mug mug mug"];
+    assert_eq!(fixed.embed_text(&texts).unwrap(), longest.embed_text(&texts).unwrap());
+}
+
+#[test]
+fn conse_label_matrix_of_the_wrong_size_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_conse(dir.path(), "longest");
+    std::fs::write(dir.path().join("labels.f32"), [0u8; 12]).unwrap();
+    let Err(e) = OnnxEncoder::open(&p) else { panic!("a 12-byte matrix for 4 labels × 2 was accepted") };
+    let e = e.to_string();
+    assert!(e.contains("labels.f32") && e.contains("32 bytes"), "{e}");
+}

@@ -44,6 +44,10 @@ pub struct DemoOptions {
     pub seed: u64,
     /// Episode videos (default: of the failed episodes).
     pub video: crate::media::VideoChoice,
+    /// Query images of the map policies (default: the held-out catalogue).
+    pub retrieval: RetrievalChoice,
+    /// The web search of `retrieval = web`.
+    pub web: crate::options::WebOptions,
 }
 
 impl DemoOptions {
@@ -59,6 +63,8 @@ impl DemoOptions {
             max_steps: 500,
             seed: 0,
             video: crate::media::VideoChoice::Failures,
+            retrieval: RetrievalChoice::Catalog,
+            web: Default::default(),
         }
     }
 }
@@ -87,14 +93,6 @@ pub struct DemoReport {
 
 /// A stage of the demo for progress display: its name and the runner's progress.
 pub type DemoProgress<'a> = &'a (dyn Fn(&str, &Progress) + Sync);
-
-fn mode_name(m: QueryMode) -> &'static str {
-    match m {
-        QueryMode::Text => "text",
-        QueryMode::Image => "image",
-        QueryMode::Both => "both",
-    }
-}
 
 /// Runs the demo.
 pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoReport, EvalError> {
@@ -126,22 +124,20 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
     }
     let total = modnav_dataset::ObjectNavDataset::load(&split)?.episodes().len();
     let stride = total.div_ceil(opts.episodes.max(1)).max(1);
-    let supports_text = match &opts.encoder {
-        EncoderChoice::Appearance => false,
-        EncoderChoice::Onnx(p) => modnav_embed::manifest::Manifest::read(p).map(|m| m.text.is_some()).unwrap_or(false),
-    };
+    let supports_text = opts.encoder.supports_text();
     let modes: Vec<QueryMode> =
         if supports_text { vec![QueryMode::Text, QueryMode::Image, QueryMode::Both] } else { vec![QueryMode::Image] };
     let mut plan: Vec<(String, PolicyKind, Option<QueryMode>)> = vec![
         ("oracle".into(), PolicyKind::Oracle, None),
-        ("frontier".into(), PolicyKind::Frontier, None),
+        // VLFM's text prompt where the encoder has a text tower, else image–frame similarity.
+        ("frontier".into(), PolicyKind::Frontier, supports_text.then_some(QueryMode::Text)),
         ("random".into(), PolicyKind::Random, Some(QueryMode::Image)),
     ];
     for m in &modes {
-        plan.push((format!("imprint-{}", mode_name(*m)), PolicyKind::Imprint, Some(*m)));
+        plan.push((format!("imprint-{}", crate::explore::mode_key(*m)), PolicyKind::Imprint, Some(*m)));
     }
     for m in &modes {
-        plan.push((format!("imprint-static-{}", mode_name(*m)), PolicyKind::ImprintStatic, Some(*m)));
+        plan.push((format!("imprint-static-{}", crate::explore::mode_key(*m)), PolicyKind::ImprintStatic, Some(*m)));
     }
     let mut runs = Vec::new();
     for (name, policy, mode) in plan {
@@ -156,7 +152,8 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         o.agent.width = opts.width;
         o.agent.image_height = opts.height;
         o.encoder = opts.encoder.clone();
-        o.retrieval = RetrievalChoice::Catalog;
+        o.retrieval = opts.retrieval.clone();
+        o.web = opts.web.clone();
         o.episode_images = true;
         o.video = opts.video;
         // The thesis' 1 m success distance; the oracle stops at habitat-lab's 0.1 m.
@@ -207,7 +204,7 @@ pub fn tables(runs: &[DemoRun]) -> String {
     );
     let _ = writeln!(out, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in runs.iter().filter(|r| r.policy != PolicyKind::ImprintStatic) {
-        let mode = r.mode.map(mode_name).unwrap_or("–");
+        let mode = r.mode.map(crate::explore::mode_key).unwrap_or("–");
         let _ = write!(out, "| {} | {} | {} |", r.policy.name(), mode, r.summary.overall.episodes);
         for a in &r.summary.at_distances {
             let _ = write!(out, " {} | {} |", pct(&a.success), pct(&a.spl));
@@ -219,7 +216,7 @@ pub fn tables(runs: &[DemoRun]) -> String {
     let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|");
     for r in runs.iter().filter(|r| r.policy == PolicyKind::ImprintStatic) {
         for row in &r.summary.static_table {
-            let _ = write!(out, "| {} | {} |", r.mode.map(mode_name).unwrap_or("–"), row.k);
+            let _ = write!(out, "| {} | {} |", r.mode.map(crate::explore::mode_key).unwrap_or("–"), row.k);
             for (_, m) in &row.success {
                 let _ = write!(out, " {} |", pct(m));
             }

@@ -100,6 +100,22 @@ impl Default for ExploreOptions {
     }
 }
 
+/// VLFM's text prompt for a target (its value map scores frames against it): "Seems like there
+/// is a {target} ahead.", the target being a long-tail description without its `Category: ` prefix.
+pub fn vlfm_prompt(category: &str) -> String {
+    let target = category.split_once(": ").map_or(category, |(_, d)| d).trim();
+    format!("Seems like there is a {target} ahead.")
+}
+
+/// The key of a query mode in `navigate_threshold` tables: `image`, `text`, `both`.
+pub fn mode_key(m: QueryMode) -> &'static str {
+    match m {
+        QueryMode::Text => "text",
+        QueryMode::Image => "image",
+        QueryMode::Both => "both",
+    }
+}
+
 /// IMPRINT's navigate threshold (for BLIP-2's unprojected features; mapping-methods.md §5.4).
 pub const IMPRINT_THRESHOLD: f32 = 0.40;
 
@@ -287,7 +303,14 @@ impl ExplorePolicy {
         if let Some(q) = self.query_cache.get(&key) {
             return Ok(q.clone());
         }
-        let q = build_query(self.encoder.as_ref(), &self.retrieve, &self.opts, spec, sim)?;
+        let q = if self.kind == ExploreKind::Frontier && self.opts.query_mode != QueryMode::Image {
+            // VLFM's value map: each frame's similarity to a text prompt about the target.
+            let prompt = vlfm_prompt(&spec.category);
+            let text = self.encoder.embed_text(&[prompt.as_str()])?.remove(0);
+            Query { text: Some(text), images: Vec::new(), mode: QueryMode::Text, reduction: Reduction::Mean }
+        } else {
+            build_query(self.encoder.as_ref(), &self.retrieve, &self.opts, spec, sim)?
+        };
         self.query_cache.insert(key, q.clone());
         Ok(q)
     }
@@ -477,7 +500,8 @@ impl ExplorePolicy {
         self.frontiers.extend(frontiers.iter().map(|f| f.xy));
         // Navigate to the best place when it is good enough, late, or nothing is left to explore.
         let best = self.best_place();
-        let threshold = self.opts.threshold.or(self.encoder.navigate_threshold()).unwrap_or(IMPRINT_THRESHOLD);
+        let mode = mode_key(self.opts.query_mode);
+        let threshold = self.opts.threshold.or(self.encoder.navigate_threshold(mode)).unwrap_or(IMPRINT_THRESHOLD);
         let go = best.filter(|(_, s)| *s >= threshold || self.steps >= self.opts.force_after || frontiers.is_empty());
         if let Some((xy, _)) = go {
             if self.target != Some(xy) || !self.navigating {
@@ -541,5 +565,17 @@ impl ExplorePolicy {
             }
             Some(a) => a,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn vlfm_prompt_names_the_description() {
+        assert_eq!(
+            super::vlfm_prompt("Couch: burnt orange two-seat fabric sofa"),
+            "Seems like there is a burnt orange two-seat fabric sofa ahead."
+        );
+        assert_eq!(super::vlfm_prompt("chair"), "Seems like there is a chair ahead.");
     }
 }

@@ -24,6 +24,7 @@
 pub struct ReadmeDoctests;
 
 pub mod bench;
+pub mod calibrate;
 pub mod compare;
 pub mod config;
 pub mod demo;
@@ -32,6 +33,7 @@ pub mod explore;
 pub mod media;
 pub mod options;
 pub mod policy;
+pub mod queries;
 pub mod report;
 pub mod results;
 pub mod runner;

@@ -78,6 +78,9 @@ pub struct RunOptions {
     /// Query image source of the exploration policies.
     #[serde(default = "catalog")]
     pub retrieval: RetrievalChoice,
+    /// The web search of `retrieval = "web"`.
+    #[serde(default)]
+    pub web: WebOptions,
     /// How `imprint-static` covers a scene.
     #[serde(default)]
     pub coverage: crate::static_map::CoverageOptions,
@@ -119,6 +122,7 @@ impl RunOptions {
             explore: Default::default(),
             encoder: EncoderChoice::Appearance,
             retrieval: RetrievalChoice::Catalog,
+            web: WebOptions::default(),
             coverage: Default::default(),
             episode_images: false,
             video: crate::media::VideoChoice::None,
@@ -150,42 +154,192 @@ pub enum EncoderChoice {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RetrievalChoice {
-    /// Renders of the target object's own model (the episode's scene).
+    /// Renders of held-out models that fit the description, never the goal's template or mesh
+    /// (the generator's `heldout/` catalogue; other templates of the category for HSSD scenes).
     Catalog,
-    /// `DIR/<category>/*.{jpg,png}`.
+    /// Renders of the goal object's own model: the query images show the answer, an upper bound.
+    #[serde(rename = "catalog-self")]
+    CatalogSelf,
+    /// `DIR/<query>/*.{jpg,png}` (what `modnav retrieve --out DIR` writes).
     Dir(PathBuf),
+    /// A web image search through the on-disk cache, as the run's `[web]` section describes.
+    Web,
+}
+
+fn google() -> String {
+    "google".into()
+}
+fn ten() -> f64 {
+    10.0
+}
+fn sixty() -> f64 {
+    60.0
+}
+
+/// The web image search of `retrieval = "web"` (run.toml `[web]`; `--set web.KEY=VALUE`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WebOptions {
+    /// `google` (Custom Search JSON API, pages of ≤ 10), `searxng` (its JSON API at `url`) or
+    /// `generic` (`url` is the template).
+    #[serde(default = "google")]
+    pub provider: String,
+    /// The search URL template (`{query}`, `{n}`, `{start}`, `{page}`, `{key}`, `{cx}`); for
+    /// `searxng`, the instance's base URL.
+    pub url: Option<String>,
+    /// Environment variable with the API key (`{key}`).
+    pub key_env: Option<String>,
+    /// Environment variable with the engine id (`{cx}`).
+    pub engine_env: Option<String>,
+    /// JSON pointer to the results array.
+    pub results: Option<String>,
+    /// JSON pointer, inside one result, to its image URL.
+    pub link: Option<String>,
+    /// Cache folder (default `$MODNAV_CACHE/retrieval`, else `~/.cache/modnav/retrieval`).
+    pub cache: Option<PathBuf>,
+    /// Replay the cache only: no network; the run stops before its first episode naming the
+    /// first query the cache lacks.
+    pub offline: bool,
+    /// Per-request timeout, seconds.
+    #[serde(default = "ten")]
+    pub timeout_s: f64,
+    /// Overall time per query (search pages and downloads), seconds.
+    #[serde(default = "sixty")]
+    pub deadline_s: f64,
+}
+
+impl Default for WebOptions {
+    fn default() -> Self {
+        Self {
+            provider: google(),
+            url: None,
+            key_env: None,
+            engine_env: None,
+            results: None,
+            link: None,
+            cache: None,
+            offline: false,
+            timeout_s: ten(),
+            deadline_s: sixty(),
+        }
+    }
+}
+
+impl WebOptions {
+    /// The search client's settings; errors name the `web.*` key.
+    pub fn config(&self) -> Result<modnav_retrieve::web::WebConfig, EvalError> {
+        use modnav_retrieve::web::WebConfig;
+        let url = |what: &str| {
+            self.url
+                .clone()
+                .ok_or_else(|| EvalError::from(InputError::new("run config", "web.url", what).found("nothing")))
+        };
+        let mut c = match self.provider.as_str() {
+            "google" => {
+                let mut c = WebConfig::google();
+                if let Some(u) = &self.url {
+                    c.url_template = u.clone();
+                }
+                c
+            }
+            "searxng" => WebConfig::searxng(&url("the SearXNG instance's base URL, e.g. http://127.0.0.1:8888")?),
+            "generic" => WebConfig::generic(&url("the search URL template with {query} (and {n}, {page} or {start})")?),
+            p => {
+                return Err(InputError::new("run config", "web.provider", "google, searxng or generic").found(p).into())
+            }
+        };
+        if let Some(k) = &self.key_env {
+            c.key_env = Some(k.clone());
+        }
+        if let Some(k) = &self.engine_env {
+            c.engine_env = Some(k.clone());
+        }
+        if let Some(p) = &self.results {
+            c.results = p.clone();
+        }
+        if let Some(p) = &self.link {
+            c.link = p.clone();
+        }
+        if !(self.timeout_s > 0.0 && self.deadline_s > 0.0) {
+            return Err(InputError::new("run config", "web.timeout_s / web.deadline_s", "positive seconds")
+                .found(format!("{} / {}", self.timeout_s, self.deadline_s))
+                .into());
+        }
+        c.timeout = std::time::Duration::from_secs_f64(self.timeout_s);
+        c.deadline = std::time::Duration::from_secs_f64(self.deadline_s);
+        c.offline = self.offline;
+        Ok(c)
+    }
+
+    /// The cache folder.
+    pub fn cache_root(&self) -> PathBuf {
+        self.cache.clone().unwrap_or_else(modnav_retrieve::cache::Cache::default_root)
+    }
 }
 
 impl EncoderChoice {
-    /// `appearance` (built in), `efficientnet` (the model the set-up step installs under
-    /// `.tools/models/efficientnet-lite0/`) or the path of a `model.toml`.
+    /// `appearance` (built in), `efficientnet` (the image model the set-up step installs under
+    /// `.tools/models/efficientnet-lite0/`), `conse` (the ConSE text–image surrogate it installs
+    /// under `.tools/models/conse/`) or the path of a `model.toml`.
     pub fn from_name(name: &str) -> Result<Self, EvalError> {
+        let installed = |dir: &str, what: &str| {
+            let m = modnav_core::fs::tools_dir().map(|t| t.join("models").join(dir).join("model.toml"));
+            match m {
+                Some(m) if m.is_file() => Ok(EncoderChoice::Onnx(m)),
+                _ => Err(InputError::new(
+                    "--encoder",
+                    name,
+                    format!("{what} installed by the README's set-up command (scripts/setup-deps.sh) under .tools/models/{dir}/, or MODNAV_TOOLS naming the .tools folder"),
+                )
+                .found("no such model")
+                .into()),
+            }
+        };
         match name {
             "appearance" => Ok(EncoderChoice::Appearance),
-            "efficientnet" => {
-                let m = modnav_core::fs::tools_dir().map(|t| t.join("models/efficientnet-lite0/model.toml"));
-                match m {
-                    Some(m) if m.is_file() => Ok(EncoderChoice::Onnx(m)),
-                    _ => Err(InputError::new(
-                        "--encoder",
-                        "efficientnet",
-                        "the EfficientNet-Lite0 model installed by the README's set-up command (scripts/setup-deps.sh) under .tools/models/efficientnet-lite0/, or MODNAV_TOOLS naming that folder",
-                    )
-                    .found("no such model")
-                    .into()),
-                }
-            }
+            "efficientnet" => installed("efficientnet-lite0", "the EfficientNet-Lite0 model"),
+            "conse" => installed("conse", "the ConSE surrogate (EfficientNet-Lite0 × all-MiniLM-L6-v2)"),
             path => Ok(EncoderChoice::Onnx(PathBuf::from(path))),
+        }
+    }
+
+    /// Loads the encoder.
+    pub fn open(&self) -> Result<std::sync::Arc<dyn modnav_embed::Encoder>, EvalError> {
+        Ok(match self {
+            EncoderChoice::Appearance => std::sync::Arc::new(modnav_embed::AppearanceEncoder),
+            EncoderChoice::Onnx(p) => std::sync::Arc::new(modnav_embed::OnnxEncoder::open(p)?),
+        })
+    }
+
+    /// Whether the encoder has a text tower (without loading its models).
+    pub fn supports_text(&self) -> bool {
+        match self {
+            EncoderChoice::Appearance => false,
+            EncoderChoice::Onnx(p) => {
+                modnav_embed::manifest::Manifest::read(p).map(|m| m.text.is_some()).unwrap_or(false)
+            }
         }
     }
 }
 
 impl RetrievalChoice {
-    /// `catalog` or a folder `DIR/<category>/*.{jpg,png}`.
+    /// `catalog`, `catalog-self`, `web` or a folder `DIR/<query>/*.{jpg,png}`.
     pub fn from_name(name: &str) -> Self {
         match name {
             "catalog" => RetrievalChoice::Catalog,
+            "catalog-self" => RetrievalChoice::CatalogSelf,
+            "web" => RetrievalChoice::Web,
             dir => RetrievalChoice::Dir(PathBuf::from(dir)),
+        }
+    }
+
+    /// How tables name the query images: `catalog-self` carries its upper-bound label.
+    pub fn label(&self) -> String {
+        match self {
+            RetrievalChoice::Catalog => "held-out catalogue renders".into(),
+            RetrievalChoice::CatalogSelf => "catalog-self: renders of the goal itself (upper bound)".into(),
+            RetrievalChoice::Dir(d) => format!("images from {}", d.display()),
+            RetrievalChoice::Web => "a web image search".into(),
         }
     }
 }
@@ -262,6 +416,7 @@ mod tests {
         let gap = |k: &str| if k == "SLURM_ARRAY_TASK_ID" { Some("9".to_string()) } else { slurm(k) };
         assert!(parse_shard_with("auto", &gap).unwrap_err().to_string().contains("contiguous"));
         assert_eq!(RetrievalChoice::from_name("catalog"), RetrievalChoice::Catalog);
+        assert_eq!(RetrievalChoice::from_name("catalog-self"), RetrievalChoice::CatalogSelf);
         assert_eq!(EncoderChoice::from_name("m/model.toml").unwrap(), EncoderChoice::Onnx("m/model.toml".into()));
     }
 }

@@ -162,6 +162,9 @@ pub struct Summary {
     pub map_bytes: MeanCi,
     /// Peak resident memory of the process that ran the episodes, MiB (when it could be read).
     pub peak_rss_mib: Option<f64>,
+    /// What the policy's queries were made of, for goal-map policies (mode, image source — with
+    /// `catalog-self`'s upper-bound label — and encoder); `None` for others and merged runs.
+    pub query: Option<String>,
 }
 
 /// SR/SPL at each of `distances` from final DistanceToGoal, STOP and path length.
@@ -270,6 +273,7 @@ pub fn summarize(results: &[EpisodeResult]) -> Summary {
                 .collect::<Vec<_>>(),
         ),
         peak_rss_mib: None,
+        query: None,
     }
 }
 
@@ -290,6 +294,9 @@ fn num(m: &MeanCi) -> String {
 /// The Markdown table: one row per category and one overall, with 95 % intervals.
 pub fn markdown(s: &Summary) -> String {
     let mut out = String::new();
+    if let Some(q) = &s.query {
+        let _ = writeln!(out, "Query: {q}.\n");
+    }
     let _ = writeln!(out, "| category | episodes | failed to start | SR % [95% CI] | SPL % [95% CI] | SoftSPL % [95% CI] | DTG m [95% CI] | steps |");
     let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|---:|---:|");
     let row = |out: &mut String, name: &str, st: &Stats| {

@@ -12,7 +12,7 @@
 //!   navmesh) is recorded with `"error"` and its reason.
 
 use crate::media::{self, picture, video, FloorPlan, VideoChoice};
-use crate::options::{EncoderChoice, RetrievalChoice, RunOptions, SensorChoice};
+use crate::options::{RetrievalChoice, RunOptions, SensorChoice};
 use crate::policy::{OraclePolicy, Policy, PolicyKind};
 use crate::report::{self, summarize, Summary};
 use crate::results::{read_results, EpisodeResult, StaticEval, StaticTop, Timing, STATIC_KS, STATIC_THRESHOLDS};
@@ -73,16 +73,26 @@ struct Shared<'a> {
 impl Shared<'_> {
     fn scene(&self, scene_id: &str) -> &Loaded {
         self.scenes[scene_id].get_or_init(|| {
-            let path = resolve_scene_path(&self.opts.scenes, scene_id);
-            let scene = modnav_scene::load_scene(&path, None)
-                .map_err(|source| EvalError::Scene { scene: scene_id.into(), source })?;
-            let settings = self.opts.nav_settings();
-            let soup = scene.collision_triangles(settings.include_static_objects);
-            let (nav, _) = modnav_nav::io::load_or_build(&soup, &settings, &self.opts.cache)
-                .map_err(|source| EvalError::Nav { scene: scene_id.into(), source })?;
+            let (scene, nav) = load_scene_nav(self.opts, scene_id)?;
             Ok((Arc::new(scene), Arc::new(nav)))
         })
     }
+}
+
+/// Loads `scene_id` (resolved under `opts.scenes`) and its navmesh for the run's agent
+/// (built, or read from `opts.cache`).
+pub fn load_scene_nav(
+    opts: &RunOptions,
+    scene_id: &str,
+) -> Result<(modnav_scene::Scene, modnav_nav::Navigator), EvalError> {
+    let path = resolve_scene_path(&opts.scenes, scene_id);
+    let scene =
+        modnav_scene::load_scene(&path, None).map_err(|source| EvalError::Scene { scene: scene_id.into(), source })?;
+    let settings = opts.nav_settings();
+    let soup = scene.collision_triangles(settings.include_static_objects);
+    let (nav, _) = modnav_nav::io::load_or_build(&soup, &settings, &opts.cache)
+        .map_err(|source| EvalError::Nav { scene: scene_id.into(), source })?;
+    Ok((scene, nav))
 }
 
 fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) -> Result<Box<dyn Policy>, EvalError> {
@@ -101,41 +111,8 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
         PolicyKind::Random => ExploreKind::Random,
         PolicyKind::Imprint | PolicyKind::ImprintStatic => ExploreKind::Imprint,
     };
-    let encoder: Arc<dyn modnav_embed::Encoder> = match &opts.encoder {
-        EncoderChoice::Appearance => Arc::new(modnav_embed::AppearanceEncoder),
-        EncoderChoice::Onnx(p) => Arc::new(modnav_embed::OnnxEncoder::open(p)?),
-    };
-    let seed = opts.seed;
-    let retrieve: crate::explore::Retriever = match &opts.retrieval {
-        RetrievalChoice::Dir(d) => {
-            let src = modnav_retrieve::folder::FolderSource { root: d.clone() };
-            Arc::new(move |_sim, q, n| {
-                use modnav_retrieve::ImageSource;
-                Ok(src.fetch(q, n).map(|f| f.images.into_iter().map(|r| r.image).collect())?)
-            })
-        }
-        RetrievalChoice::Catalog => {
-            let sources: Mutex<BTreeMap<String, Arc<modnav_retrieve::catalog::CatalogSource>>> =
-                Mutex::new(BTreeMap::new());
-            Arc::new(move |sim: &Simulator, q: &str, n: usize| {
-                use modnav_retrieve::ImageSource;
-                let key = sim.scene.source.display().to_string();
-                let src = {
-                    let mut m = sources.lock().unwrap_or_else(|p| p.into_inner());
-                    match m.get(&key) {
-                        Some(s) => s.clone(),
-                        None => {
-                            let s =
-                                Arc::new(modnav_retrieve::catalog::CatalogSource::new(sim.scene.clone(), 224, seed)?);
-                            m.insert(key, s.clone());
-                            s
-                        }
-                    }
-                };
-                Ok(src.fetch(q, n).map(|f| f.images.into_iter().map(|r| r.image).collect())?)
-            })
-        }
-    };
+    let encoder: Arc<dyn modnav_embed::Encoder> = opts.encoder.open()?;
+    let retrieve = crate::queries::retriever(opts, Some(opts.out.join(crate::queries::RETRIEVAL_LOG)))?;
     if opts.policy == PolicyKind::ImprintStatic {
         return Ok(Box::new(crate::static_map::StaticPolicy::new(
             opts.explore.clone(),
@@ -459,6 +436,21 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
         k(a).cmp(&k(b))
     });
 
+    // `--offline` web replays: every query must be cached, else stop before the first episode.
+    if opts.retrieval == RetrievalChoice::Web && opts.web.offline && crate::queries::uses_images(opts) {
+        let cfg = opts.web.config()?;
+        let cache = modnav_retrieve::cache::Cache::new(opts.web.cache_root());
+        for s in todo.iter().flatten() {
+            if cache.get(&cfg.name, &s.category, opts.explore.images).is_none() {
+                return Err(modnav_retrieve::RetrieveError::NotCached {
+                    query: s.category.clone(),
+                    cache: cache.root.display().to_string(),
+                }
+                .into());
+            }
+        }
+    }
+
     // Built once here so that a bad encoder or model fails the run before any episode.
     let maps = Arc::new(crate::static_map::SceneMapCache::default());
     let probe = make_policy(opts, &maps)?;
@@ -517,6 +509,7 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     }
     let mut summary = summarize(&all);
     summary.peak_rss_mib = modnav_core::fs::peak_rss_bytes().map(|b| b as f64 / 1048576.0);
+    summary.query = crate::queries::query_label(opts);
     report::write_reports(&opts.out, &summary)?;
     Ok(summary)
 }

@@ -1,7 +1,10 @@
 //! A provider-agnostic JSON image-search client.
 //!
-//! The search request is a GET of `url_template` with `{query}` (URL-encoded), `{n}`, `{key}` and
-//! `{cx}` substituted — the key and engine id come from environment variables named in the config,
+//! The search request is a GET of `url_template` with `{query}` (URL-encoded), `{n}`, `{key}`,
+//! `{cx}`, and for paged APIs `{start}` (1-based index of the page's first result) or `{page}`
+//! (1-based page number) substituted — pages are requested until `n` results are found, a page
+//! adds none, or the query's overall `deadline` passes; `page_size` caps `{n}` per request
+//! (Google's Custom Search JSON API allows 1–10) — the key and engine id come from environment variables named in the config,
 //! never from files in the repository. The result URLs are found with two JSON pointers: `results`
 //! to the array of results and `link` inside each result (Google Custom Search: `/items`, `/link`).
 //! Each image is then downloaded with a per-request timeout, retried with exponential backoff on 5xx
@@ -43,7 +46,21 @@ pub struct WebConfig {
     pub concurrency: usize,
     /// Read only the cache.
     pub offline: bool,
+    /// Most results one request may ask for (`{n}` is capped to it; `None`: no cap).
+    #[serde(default)]
+    pub page_size: Option<usize>,
+    /// Overall time for one query — search pages and downloads — besides the per-request timeout;
+    /// downloads not started by then are reported as errors.
+    #[serde(default = "default_deadline")]
+    pub deadline: Duration,
 }
+
+fn default_deadline() -> Duration {
+    Duration::from_secs(60)
+}
+
+/// Pages a search asks for at most.
+const MAX_PAGES: usize = 10;
 
 impl WebConfig {
     /// Google Custom Search JSON API (image search): key in `GOOGLE_API_KEY`, engine id in `GOOGLE_CSE_ID`.
@@ -51,11 +68,29 @@ impl WebConfig {
         Self {
             name: "google-cse".into(),
             url_template:
-                "https://www.googleapis.com/customsearch/v1?key={key}&cx={cx}&searchType=image&num={n}&q={query}".into(),
+                "https://www.googleapis.com/customsearch/v1?key={key}&cx={cx}&searchType=image&num={n}&start={start}&q={query}"
+                    .into(),
             key_env: Some("GOOGLE_API_KEY".into()),
             engine_env: Some("GOOGLE_CSE_ID".into()),
             results: "/items".into(),
             link: "/link".into(),
+            page_size: Some(10),
+            ..Self::generic("")
+        }
+    }
+
+    /// SearXNG's JSON API at `base_url` (a self-hostable metasearch engine a lab can run; its
+    /// settings must enable the `json` format): `/search?q=…&format=json&categories=images&pageno=…`,
+    /// results at `/results`, image URLs at `/img_src`; no key.
+    pub fn searxng(base_url: &str) -> Self {
+        Self {
+            name: "searxng".into(),
+            url_template: format!(
+                "{}/search?q={{query}}&format=json&categories=images&pageno={{page}}",
+                base_url.trim_end_matches('/')
+            ),
+            results: "/results".into(),
+            link: "/img_src".into(),
             ..Self::generic("")
         }
     }
@@ -75,6 +110,8 @@ impl WebConfig {
             max_bytes: 10 << 20,
             concurrency: 4,
             offline: false,
+            page_size: None,
+            deadline: default_deadline(),
         }
     }
 }
@@ -216,30 +253,52 @@ impl WebSource {
         Err(last)
     }
 
-    /// The result URLs of a search.
+    /// The result URLs of a search (up to `n`, paging as the template allows).
     pub fn search(&self, query: &str, n: usize) -> Result<Vec<String>> {
+        self.search_until(query, n, std::time::Instant::now() + self.config.deadline)
+    }
+
+    fn search_until(&self, query: &str, n: usize, until: std::time::Instant) -> Result<Vec<String>> {
         let key = self.env(&self.config.key_env, "API key")?;
         let cx = self.env(&self.config.engine_env, "engine id")?;
-        let url = self
-            .config
-            .url_template
-            .replace("{query}", &encode(query))
-            .replace("{n}", &n.to_string())
-            .replace("{key}", &encode(&key))
-            .replace("{cx}", &encode(&cx));
+        let t = &self.config.url_template;
+        let paged = t.contains("{start}") || t.contains("{page}");
         let fail = |reason: String| RetrieveError::Search { query: query.into(), reason };
-        let body = self.get(&url, false).map_err(fail)?;
-        let json: serde_json::Value =
-            serde_json::from_slice(&body).map_err(|e| fail(format!("the search answer is not JSON: {e}")))?;
-        let list = json
-            .pointer(&self.config.results)
-            .and_then(|v| v.as_array())
-            .ok_or_else(|| fail(format!("the search answer has no array at JSON pointer `{}`", self.config.results)))?;
-        Ok(list
-            .iter()
-            .filter_map(|r| r.pointer(&self.config.link).and_then(|v| v.as_str()).map(String::from))
-            .take(n)
-            .collect())
+        let mut links: Vec<String> = Vec::new();
+        for page in 1..=if paged { MAX_PAGES } else { 1 } {
+            if links.len() >= n {
+                break;
+            }
+            if std::time::Instant::now() >= until && page > 1 {
+                break;
+            }
+            let want = (n - links.len()).min(self.config.page_size.unwrap_or(usize::MAX)).max(1);
+            let url = t
+                .replace("{query}", &encode(query))
+                .replace("{n}", &want.to_string())
+                .replace("{start}", &(links.len() + 1).to_string())
+                .replace("{page}", &page.to_string())
+                .replace("{key}", &encode(&key))
+                .replace("{cx}", &encode(&cx));
+            let body = self.get(&url, false).map_err(|e| fail(format!("page {page}: {e}")))?;
+            let json: serde_json::Value =
+                serde_json::from_slice(&body).map_err(|e| fail(format!("the search answer is not JSON: {e}")))?;
+            let list = json.pointer(&self.config.results).and_then(|v| v.as_array()).ok_or_else(|| {
+                fail(format!("the search answer has no array at JSON pointer `{}`", self.config.results))
+            })?;
+            let before = links.len();
+            for r in list {
+                if let Some(u) = r.pointer(&self.config.link).and_then(|v| v.as_str()) {
+                    if links.len() < n && !links.iter().any(|l| l == u) {
+                        links.push(u.to_string());
+                    }
+                }
+            }
+            if links.len() == before {
+                break;
+            }
+        }
+        Ok(links)
     }
 }
 
@@ -259,7 +318,8 @@ impl ImageSource for WebSource {
         if self.config.offline {
             return Err(RetrieveError::NotCached { query: query.into(), cache: self.cache.root.display().to_string() });
         }
-        let urls = self.search(query, n)?;
+        let until = std::time::Instant::now() + self.config.deadline;
+        let urls = self.search_until(query, n, until)?;
         let next = std::sync::atomic::AtomicUsize::new(0);
         let slots: Vec<std::sync::Mutex<Option<Download>>> = urls.iter().map(|_| std::sync::Mutex::new(None)).collect();
         std::thread::scope(|s| {
@@ -268,6 +328,12 @@ impl ImageSource for WebSource {
                     let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                     if i >= urls.len() {
                         break;
+                    }
+                    if std::time::Instant::now() >= until {
+                        let d = self.config.deadline;
+                        *slots[i].lock().unwrap_or_else(|p| p.into_inner()) =
+                            Some(Err(format!("not downloaded: the query's deadline of {d:?} passed")));
+                        continue;
                     }
                     let r = self.get(&urls[i], true).and_then(|bytes| {
                         let image = decode(&bytes)?;

@@ -83,6 +83,38 @@ fn serve() -> Server {
                         let body = format!("{{\"results\": [{}]}}", items.join(", "));
                         reply(&mut s, "200 OK", "application/json", body.as_bytes(), "");
                     }
+                    "/sx" => {
+                        // SearXNG's JSON API: 2 results per page, pages 1–3.
+                        let qs = path.split_once('?').map_or("", |x| x.1).to_string();
+                        assert!(qs.contains("format=json") && qs.contains("categories=images"), "{qs}");
+                        let page: usize = param(&qs, "pageno").parse().unwrap();
+                        let items: Vec<String> = if page <= 3 {
+                            (0..2)
+                                .map(|i| format!("{{\"img_src\": \"{b}/ok1.png?p{page}i{i}\", \"url\": \"page\"}}"))
+                                .collect()
+                        } else {
+                            Vec::new()
+                        };
+                        let body = format!("{{\"results\": [{}]}}", items.join(", "));
+                        reply(&mut s, "200 OK", "application/json", body.as_bytes(), "");
+                    }
+                    "/g" => {
+                        // Google Custom Search: `num` (1–10 allowed) results from `start`, 25 in all.
+                        let qs = path.split_once('?').map_or("", |x| x.1).to_string();
+                        let num: usize = param(&qs, "num").parse().unwrap();
+                        let start: usize = param(&qs, "start").parse().unwrap();
+                        MAX_NUM.fetch_max(num, Ordering::SeqCst);
+                        if num > 10 {
+                            reply(&mut s, "400 Bad Request", "application/json", b"{\"error\": \"num\"}", "");
+                            return;
+                        }
+                        let items: Vec<String> = (start..start + num)
+                            .filter(|i| *i <= 25)
+                            .map(|i| format!("{{\"link\": \"{b}/ok2.jpg?r{i}\"}}"))
+                            .collect();
+                        let body = format!("{{\"items\": [{}]}}", items.join(", "));
+                        reply(&mut s, "200 OK", "application/json", body.as_bytes(), "");
+                    }
                     "/badjson" => reply(&mut s, "200 OK", "application/json", b"{\"results\": [oops", ""),
                     "/ok1.png" => reply(&mut s, "200 OK", "image/png", &png([200, 20, 20]), ""),
                     "/ok2.jpg" => reply(&mut s, "200 OK", "image/jpeg", &jpeg(), ""),
@@ -110,6 +142,12 @@ fn serve() -> Server {
         }
     });
     Server { base, hits }
+}
+
+static MAX_NUM: AtomicUsize = AtomicUsize::new(0);
+
+fn param(qs: &str, k: &str) -> String {
+    qs.split('&').find_map(|kv| kv.strip_prefix(&format!("{k}="))).unwrap_or("").to_string()
 }
 
 fn config(base: &str, path: &str) -> WebConfig {
@@ -206,4 +244,40 @@ fn malformed_search_answers_and_missing_keys_are_clear_errors() {
     let e = WebSource::new(g, Cache::new(dir.path())).unwrap().fetch("x", 5).unwrap_err().to_string();
     assert!(e.contains("MODNAV_TEST_SURELY_UNSET_KEY") && e.contains("API key"), "{e}");
     assert!(!dir.path().join("queries").exists(), "failed searches cache nothing");
+}
+
+#[test]
+fn searxng_and_google_presets_page_and_the_deadline_bounds_a_query() {
+    let srv = serve();
+    let cache = tempfile::tempdir().unwrap();
+    // SearXNG: pages 1, 2, 3 of 2 results give 5 images.
+    let mut sx = WebConfig::searxng(&format!("{}/", srv.base));
+    sx.url_template = sx.url_template.replace("/search?", "/sx?");
+    let src = WebSource::new(sx, Cache::new(cache.path().to_path_buf())).unwrap();
+    let got = src.fetch("teal enamel mug", 5).unwrap();
+    assert_eq!(got.images.len(), 5, "{:?}", got.errors);
+    assert!(got.images[4].provenance.ends_with("ok1.png?p3i0"));
+    // Google: 15 results in requests of at most 10 (num=10 start=1, then num=5 start=11).
+    let mut g = WebConfig::google();
+    g.url_template = format!("{}/g?num={{n}}&start={{start}}&q={{query}}", srv.base);
+    g.key_env = None;
+    g.engine_env = None;
+    let src = WebSource::new(g, Cache::new(cache.path().to_path_buf())).unwrap();
+    let urls = src.search("brass telescope", 15).unwrap();
+    assert_eq!(urls.len(), 15);
+    assert_eq!(urls[10], format!("{}/ok2.jpg?r11", srv.base));
+    assert_eq!(MAX_NUM.load(Ordering::SeqCst), 10, "never more than 10 per request");
+    assert_eq!(WebConfig::google().page_size, Some(10));
+    // Deadline: one download at a time, each slower than the deadline: later ones are not started.
+    let mut c = config(&srv.base, "search");
+    c.timeout = Duration::from_secs(3);
+    c.concurrency = 1;
+    c.deadline = Duration::from_millis(300);
+    let src = WebSource::new(c, Cache::new(cache.path().join("d"))).unwrap();
+    let got = src.fetch("slow things", 10).unwrap();
+    assert!(got.errors.iter().any(|e| e.reason.contains("deadline")), "{:?}", got.errors);
+    // ok1, ok2, flaky and slow (started in time) at most; what comes after slow is not started.
+    assert!(got.images.len() <= 4);
+    let big = got.errors.iter().find(|e| e.source.ends_with("/big.png")).expect("big.png reported");
+    assert!(big.reason.contains("deadline"), "{big:?}");
 }

@@ -202,14 +202,62 @@ pub struct Template {
 
 /// Builds template `variant` of `kind`; the same arguments always give the same template.
 pub fn build(kind: Kind, variant: u32) -> Template {
-    let mut rng = Rng::stream(variant as u64, kind.category());
-    let (cname, colour) = *rng.pick(&COLOURS);
-    let (wname, wood) = *rng.pick(&WOODS);
+    build_from(kind, variant, Rng::stream(variant as u64, kind.category()), None)
+}
+
+/// The colour or wood of `table` whose name occurs in `description` (the longest such name).
+fn named_in<const N: usize>(
+    table: &[(&'static str, [u8; 3]); N],
+    description: &str,
+) -> Option<(&'static str, [u8; 3])> {
+    let d = description.to_ascii_lowercase();
+    table.iter().filter(|(n, _)| d.contains(n)).max_by_key(|(n, _)| n.len()).copied()
+}
+
+/// Held-out model `k` for a long-tail `description` of `kind`: a model that *fits the
+/// description* — its colour and wood are the ones the description names (each channel jittered
+/// by up to ±14), its fabric pattern drawn at random — with shape and proportions drawn from its
+/// own seed stream (`heldout/<description>`, `k`), so it is never the template the description
+/// came from. The generator writes these as the offline retrieval catalogue (placed in no scene).
+pub fn build_heldout(kind: Kind, description: &str, k: u32) -> Template {
+    let mut t =
+        build_from(kind, 1_000_000 + k, Rng::stream(k as u64, &format!("heldout/{description}")), Some(description));
+    // Proportions: a non-uniform scale of 0.8–1.25 per axis (about the asset origin: the model
+    // still stands on y = 0, centred), so kinds whose shape has no random parameters (the small
+    // objects) differ from their template too. Normals follow the inverse transpose.
+    let mut rng = Rng::stream(k as u64, &format!("heldout-scale/{description}"));
+    let s = Vec3::new(rng.range(0.8, 1.25), rng.range(0.8, 1.25), rng.range(0.8, 1.25));
+    for (m, _) in &mut t.parts {
+        m.positions.iter_mut().for_each(|p| *p *= s);
+        m.normals.iter_mut().for_each(|n| *n = (*n / s).normalize_or_zero());
+    }
+    t.size *= s;
+    t
+}
+
+fn build_from(kind: Kind, variant: u32, mut rng: Rng, like: Option<&str>) -> Template {
+    let (mut cname, mut colour) = *rng.pick(&COLOURS);
+    let (mut wname, mut wood) = *rng.pick(&WOODS);
+    let mut pattern = Pattern::Speckle;
+    if let Some(d) = like {
+        let jitter = |c: [u8; 3], rng: &mut Rng| c.map(|v| (v as f32 + rng.range(-14.0, 14.0)).clamp(0.0, 255.0) as u8);
+        if let Some((n, c)) = named_in(&COLOURS, d) {
+            cname = n;
+            colour = c;
+        }
+        if let Some((n, c)) = named_in(&WOODS, d) {
+            wname = n;
+            wood = c;
+        }
+        colour = jitter(colour, &mut rng);
+        wood = jitter(wood, &mut rng);
+        pattern = *rng.pick(&[Pattern::Speckle, Pattern::Stripes, Pattern::Checker]);
+    }
     let fabric = GlbMaterial {
         name: format!("{cname} fabric"),
         base_color: [1.0; 4],
         texture_png: Some(textures::render(
-            Pattern::Speckle,
+            pattern,
             colour,
             [colour[0] / 2, colour[1] / 2, colour[2] / 2],
             32,

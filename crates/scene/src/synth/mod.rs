@@ -11,6 +11,7 @@
 pub mod furniture;
 pub mod geometry;
 pub mod glb_writer;
+pub mod heldout;
 pub mod textures;
 
 use crate::error::Result;
@@ -453,7 +454,8 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-/// Generates one scene into `out` (a dataset folder; other scenes already there are kept).
+/// Generates one scene into `out` (a dataset folder; other scenes already there are kept), with
+/// the held-out retrieval catalogue of its long-tail descriptions (`heldout/`).
 pub fn generate(opts: &GenOptions, out: &Path) -> Result<GenReport> {
     if !(1..=2).contains(&opts.floors) {
         return Err(InputError::new("", "--floors", "1 or 2").found(opts.floors).into());
@@ -538,6 +540,7 @@ pub fn generate(opts: &GenOptions, out: &Path) -> Result<GenReport> {
             "motion_type": "STATIC",
         }));
     }
+    heldout::write_heldout(out, &placed.iter().map(|p| (p.id.as_str(), &p.template)).collect::<Vec<_>>())?;
     let mut csv = String::from("id,name,wnsynsetkey,main_wnsynsetkey,main_category,super_category\n");
     for line in csv_rows.values() {
         csv.push_str(line);

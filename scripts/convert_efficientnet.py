@@ -103,9 +103,8 @@ MANIFEST = """# EfficientNet-Lite0 (ImageNet-1k), converted by scripts/convert_e
 name = "efficientnet-lite0"
 dim = 1280
 normalize = true
-# IMPRINT's navigate threshold for these (non-negative, pooled) features; 0.40 is BLIP-2's.
-# Measured on the demo's dataset: see docs/results.md.
-navigate_threshold = 0.55
+# IMPRINT's navigate threshold: added by scripts/setup-deps.sh from assets/calibration/
+# efficientnet-lite0.toml (written by `modnav calibrate --write`, scripts/calibrate.sh).
 
 [image]
 file = "model.onnx"

@@ -345,9 +345,9 @@ def main():
 name = "conse-efficientnet-minilm"
 dim = {HIDDEN}
 normalize = true
-# IMPRINT's navigate thresholds per query mode, measured by `modnav calibrate` on the demo's dataset
-# (docs/encoders.md; frame-level Youden's J): image–image and text–image similarities differ in scale.
-navigate_threshold = {{ image = 0.840, text = 0.264, both = 0.794 }}
+# IMPRINT's navigate thresholds per query mode (text–image and image–image similarities differ in
+# scale): added by scripts/setup-deps.sh from assets/calibration/conse.toml (written by
+# `modnav calibrate --write`, scripts/calibrate.sh).
 
 [image]
 file = "{rel}"

@@ -43,31 +43,31 @@ episode per object (starts 3–10 m geodesic from the nearest view point), of wh
 every third (24 episodes). Navigation in the `habitat` fidelity (habitat-sim's navmesh, step rule
 and greedy follower; docs/navigation.md). Success distance 1 m for the map policies (the
 thesis'), 0.1 m for the oracle (habitat-sim's follower, which answers STOP on its ERROR).
+Navigate thresholds: measured by `bash scripts/calibrate.sh` on scenes disjoint from these
+(`assets/calibration/`, docs/encoders.md); each run's `summary.md` names the one it used.
 Query images come from the held-out catalogue: renders of models that fit the goal's description
 but are placed in no scene — never the goal's template or mesh (docs/encoders.md) — the offline
 stand-in for the thesis' web retrieval. Each run's `retrieval.jsonl` lists the models each query
 rendered.
 
-## Built-in appearance encoder (`modnav demo`, the README's main job)
+## Built-in appearance encoder (`modnav demo --encoder appearance`)
 
 Wall time {a_s:.0f} s, peak memory {a_m:.0f} MiB.
 
 {tables("appearance")}
 ## EfficientNet-Lite0 (`modnav demo --encoder efficientnet`)
 
-Wall time {e_s:.0f} s, peak memory {e_m:.0f} MiB. ImageNet features (1,280-d pooled), the navigate
-threshold from its `model.toml` (0.55, chosen before `modnav calibrate` existed; calibration gives
-0.371 at frame level: docs/encoders.md).
+Wall time {e_s:.0f} s, peak memory {e_m:.0f} MiB. ImageNet features (1,280-d pooled).
 
 {tables("efficientnet")}
-## ConSE surrogate (`modnav demo --encoder conse`): text, images and both
+## ConSE surrogate (`modnav demo`, the README's main job): text, images and both
 
 Wall time {c_s:.0f} s, peak memory {c_m:.0f} MiB. A zero-shot **surrogate** for a CLIP-style
 encoder, not CLIP: EfficientNet-Lite0's ImageNet probabilities × all-MiniLM-L6-v2 embeddings of the
 class names (docs/encoders.md), so text queries (the goal's description), image queries and both
 run. `frontier` scores frames against VLFM's prompt "Seems like there is a {{target}} ahead.".
-Navigate thresholds measured by `modnav calibrate` (image 0.840, text 0.264, both 0.794), where
-goal and non-goal frames are barely separable (ROC AUC 0.54–0.57): expect little from any row.
+Where goal and non-goal frames are barely separable for it (ROC AUC 0.50 for text, 0.55 for
+images: docs/encoders.md), expect little from any row; a row near the others says so.
 
 {tables("conse")}
 ## Reading these tables

@@ -38,7 +38,8 @@ pub struct CalibrateArgs {
     /// Navmesh cache folder.
     #[arg(long)]
     cache: Option<PathBuf>,
-    /// Write the threshold into the encoder's model.toml (`navigate_threshold`, this query mode's entry).
+    /// Write the threshold and its source into the encoder's model.toml (`navigate_threshold`, this
+    /// query mode's entry; for the appearance encoder: assets/calibration/appearance.toml, compiled in).
     #[arg(long)]
     write: bool,
     /// Print JSON.
@@ -85,11 +86,41 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
         );
     }
     if a.write {
-        let EncoderChoice::Onnx(m) = &o.encoder else {
-            bail!("--write needs an ONNX encoder with a model.toml (the appearance encoder has none)");
+        let target = match &o.encoder {
+            EncoderChoice::Onnx(m) => m.clone(),
+            // The appearance encoder has no model.toml: its thresholds are a data file compiled in.
+            EncoderChoice::Appearance => PathBuf::from(modnav_eval::calibrate::APPEARANCE_CALIBRATION),
         };
-        modnav_eval::calibrate::write_threshold(m, &a.query_mode, c.threshold)?;
-        eprintln!("wrote navigate_threshold.{} = {:.3} into {}", a.query_mode, c.threshold, m.display());
+        if !target.is_file() {
+            bail!("--write: {} not found (for the appearance encoder, run from the repository root)", target.display());
+        }
+        let source = format!(
+            "modnav calibrate (max Youden's J, goal-view vs other-goal frames) on {}: {} episodes, {} / {} frames, TPR {:.2}, FPR {:.2}, AUC {:.3}",
+            o.dataset.display(),
+            c.episodes,
+            c.positives,
+            c.negatives,
+            c.tpr,
+            c.fpr,
+            c.auc
+        );
+        modnav_eval::calibrate::write_threshold(&target, &a.query_mode, c.threshold, &source)?;
+        eprintln!("wrote navigate_threshold.{} = {:.3} into {}", a.query_mode, c.threshold, target.display());
+        // Installed models: also the repository's record, which the set-up step applies to a fresh install.
+        let dir = std::path::Path::new("assets/calibration");
+        if let (EncoderChoice::Onnx(m), true) = (&o.encoder, dir.is_dir()) {
+            if let Some(name) = m.parent().and_then(|p| p.file_name()) {
+                let record = dir.join(format!("{}.toml", name.to_string_lossy()));
+                if !record.is_file() {
+                    std::fs::write(
+                        &record,
+                        format!("# IMPRINT's navigate thresholds of the installed model `{}`, written by `modnav calibrate --write`;\n# scripts/setup-deps.sh puts them into its model.toml.\n", name.to_string_lossy()),
+                    )?;
+                }
+                modnav_eval::calibrate::write_threshold(&record, &a.query_mode, c.threshold, &source)?;
+                eprintln!("and into {}", record.display());
+            }
+        }
     }
     Ok(())
 }

@@ -13,8 +13,8 @@ pub struct DemoArgs {
     /// Output folder (scenes, dataset, runs, tables.md, similarity.png); kept parts are reused.
     #[arg(long, default_value = "out/demo")]
     out: PathBuf,
-    /// Encoder: `appearance` (built in), `efficientnet` or `conse` (installed by the set-up step; conse has a text tower, so the demo adds text and both rows) or a model.toml.
-    #[arg(long, default_value = "appearance")]
+    /// Encoder: `conse` (the default: the ConSE text–image surrogate the set-up step installs, so the demo runs text, image and both queries), `appearance` (built in, no files, image queries only), `efficientnet` (installed by the set-up step) or a model.toml.
+    #[arg(long, default_value = "conse")]
     encoder: String,
     /// Worker threads.
     #[arg(long, default_value_t = 2)]

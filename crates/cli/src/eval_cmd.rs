@@ -120,8 +120,9 @@ struct RunArgs {
     /// naming the first query the cache lacks.
     #[arg(long)]
     offline: bool,
-    /// What IMPRINT queries with: `text` (needs a text tower, e.g. --encoder conse), `image` or `both`.
-    #[arg(long)]
+    /// What IMPRINT queries with (also `--query`): `text` (needs a text tower, e.g. --encoder
+    /// conse), `image` or `both`; `frontier` with text or both scores frames against VLFM's prompt.
+    #[arg(long, alias = "query")]
     query_mode: Option<String>,
     /// Navigate when the best place scores at least this (IMPRINT: 0.40).
     #[arg(long)]

@@ -12,8 +12,23 @@ const SIDE: u32 = 64;
 const COLOR_BINS: usize = 72;
 const GRAD_BINS: usize = 8;
 const CELL: usize = COLOR_BINS + GRAD_BINS;
-/// IMPRINT's navigate threshold for this encoder (see `Encoder::navigate_threshold`).
-pub const APPEARANCE_THRESHOLD: f32 = 0.60;
+/// IMPRINT's navigate thresholds for this encoder and where they came from: the data file
+/// `assets/calibration/appearance.toml`, written by `modnav calibrate --write` (this encoder has no
+/// model.toml), compiled in.
+pub const CALIBRATION: &str = include_str!("../../../assets/calibration/appearance.toml");
+
+/// The calibration file's thresholds and source.
+pub fn calibration() -> (Option<crate::manifest::Thresholds>, Option<String>) {
+    #[derive(serde::Deserialize)]
+    struct C {
+        navigate_threshold: Option<crate::manifest::Thresholds>,
+        navigate_threshold_source: Option<String>,
+    }
+    match toml::from_str::<C>(CALIBRATION) {
+        Ok(c) => (c.navigate_threshold, c.navigate_threshold_source),
+        Err(_) => (None, None),
+    }
+}
 /// Embedding dimension: 5 pyramid cells × 80 bins.
 pub const DIM: usize = 5 * CELL;
 
@@ -92,10 +107,12 @@ impl Encoder for AppearanceEncoder {
     fn dim(&self) -> usize {
         DIM
     }
-    /// 0.60: on generated scenes with catalogue queries, the cells scoring above it are the
-    /// target's about half of the time (docs/results.md); everyday scenes score 0.40–0.60.
+    /// From `assets/calibration/appearance.toml` ([`CALIBRATION`]).
     fn navigate_threshold(&self, mode: &str) -> Option<f32> {
-        (mode == "image").then_some(APPEARANCE_THRESHOLD)
+        calibration().0.and_then(|t| t.for_mode(mode))
+    }
+    fn navigate_threshold_source(&self) -> Option<String> {
+        calibration().1
     }
     fn supports_text(&self) -> bool {
         false
@@ -110,6 +127,23 @@ impl Encoder for AppearanceEncoder {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_compiled_in_calibration_gives_an_image_threshold_with_its_source() {
+        let enc = AppearanceEncoder;
+        let t = enc.navigate_threshold("image").expect("assets/calibration/appearance.toml has image");
+        assert!((0.0..1.0).contains(&t));
+        assert_eq!(enc.navigate_threshold("text"), None, "no text tower, no text threshold");
+        assert!(enc.navigate_threshold_source().is_some_and(|s| s.contains("calibrate")));
+        // The per-mode table and the one-number form both read.
+        let per: crate::manifest::Thresholds =
+            toml::from_str::<toml::Table>("t = { image = 0.5, text = 0.2 }").unwrap()["t"].clone().try_into().unwrap();
+        assert_eq!((per.for_mode("text"), per.for_mode("both")), (Some(0.2), None));
+        let one: crate::manifest::Thresholds =
+            toml::from_str::<toml::Table>("t = 0.55").unwrap()["t"].clone().try_into().unwrap();
+        assert_eq!((one.for_mode("image"), one.for_mode("text")), (Some(0.55), None));
+    }
+
     use super::*;
     use modnav_core::cosine;
 

@@ -46,6 +46,9 @@ impl<E: Encoder> Encoder for CachedEncoder<E> {
     fn navigate_threshold(&self, mode: &str) -> Option<f32> {
         self.inner.navigate_threshold(mode)
     }
+    fn navigate_threshold_source(&self) -> Option<String> {
+        self.inner.navigate_threshold_source()
+    }
     fn supports_text(&self) -> bool {
         self.inner.supports_text()
     }

@@ -83,6 +83,10 @@ pub trait Encoder: Send + Sync {
     fn navigate_threshold(&self, _mode: &str) -> Option<f32> {
         None
     }
+    /// Where [`Encoder::navigate_threshold`]'s values came from (data and rule), if recorded.
+    fn navigate_threshold_source(&self) -> Option<String> {
+        None
+    }
     /// For encoders whose image embedding goes through class names (ConSE), each image's `top`
     /// most probable classes with their probabilities; `None` for others.
     fn image_classes(&self, _images: &[Rgb8], _top: usize) -> Result<Option<ImageClasses>> {

@@ -198,6 +198,9 @@ pub struct Manifest {
     /// one number (image queries), or `{ image = …, text = …, both = … }`.
     #[serde(default)]
     pub navigate_threshold: Option<Thresholds>,
+    /// Where the thresholds came from (data and rule; `modnav calibrate --write` records it).
+    #[serde(default)]
+    pub navigate_threshold_source: Option<String>,
     /// The folder the manifest is in (set when read).
     #[serde(skip)]
     pub dir: PathBuf,

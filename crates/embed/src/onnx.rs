@@ -224,6 +224,9 @@ impl Encoder for OnnxEncoder {
     fn navigate_threshold(&self, mode: &str) -> Option<f32> {
         self.manifest.navigate_threshold.as_ref().and_then(|t| t.for_mode(mode))
     }
+    fn navigate_threshold_source(&self) -> Option<String> {
+        self.manifest.navigate_threshold_source.clone()
+    }
     fn supports_text(&self) -> bool {
         self.text.is_some()
     }

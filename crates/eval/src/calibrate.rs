@@ -19,6 +19,9 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
+/// The appearance encoder's calibration file, relative to the repository root.
+pub const APPEARANCE_CALIBRATION: &str = "assets/calibration/appearance.toml";
+
 /// What calibration measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct Calibration {
@@ -165,13 +168,15 @@ pub fn calibrate(opts: &RunOptions, episodes: usize, views: usize) -> Result<Cal
     })
 }
 
-/// Writes the threshold of query `mode` into `model.toml`'s `navigate_threshold` table (keeping
-/// the other modes' values; replacing the line, else adding it after `dim`), atomically.
-pub fn write_threshold(manifest: &std::path::Path, mode: &str, t: f32) -> Result<(), EvalError> {
+/// Writes the threshold of query `mode` into `manifest`'s `navigate_threshold` table (keeping the
+/// other modes' values) with `navigate_threshold_source = source`: the two top-level lines are
+/// replaced, or added before the first `[table]`; atomically. Works on a `model.toml` and on
+/// `assets/calibration/appearance.toml`.
+pub fn write_threshold(manifest: &std::path::Path, mode: &str, t: f32, source: &str) -> Result<(), EvalError> {
     let text =
         std::fs::read_to_string(manifest).map_err(|source| EvalError::Io { path: manifest.to_path_buf(), source })?;
     let doc: toml::Table = toml::from_str(&text)
-        .map_err(|e| modnav_core::InputError::new(manifest, "", "a model manifest").found(e.message()))?;
+        .map_err(|e| modnav_core::InputError::new(manifest, "", "a TOML manifest").found(e.message()))?;
     let mut modes: BTreeMap<String, f64> = BTreeMap::new();
     match doc.get("navigate_threshold") {
         Some(toml::Value::Float(v)) => {
@@ -188,27 +193,42 @@ pub fn write_threshold(manifest: &std::path::Path, mode: &str, t: f32) -> Result
     }
     modes.insert(mode.to_string(), t as f64);
     let inner: Vec<String> = modes.iter().map(|(k, v)| format!("{k} = {v:.3}")).collect();
-    let line = format!("navigate_threshold = {{ {} }}  # measured by modnav calibrate", inner.join(", "));
-    let mut out = Vec::new();
-    let mut done = false;
-    let mut top = true;
-    for l in text.lines() {
-        if l.trim_start().starts_with('[') {
-            top = false;
+    let mut sources: BTreeMap<String, String> = BTreeMap::new();
+    if let Some(old) = doc.get("navigate_threshold_source").and_then(|v| v.as_str()) {
+        // One entry per mode: "image: …; text: …".
+        for part in old.split(" | ") {
+            if let Some((m, s)) = part.split_once(": ").filter(|(m, _)| modes.contains_key(*m)) {
+                sources.insert(m.to_string(), s.to_string());
+            }
         }
-        if top && !done && l.trim_start().starts_with("navigate_threshold") {
-            out.push(line.clone());
-            done = true;
+    }
+    sources.insert(mode.to_string(), source.replace('"', "'"));
+    let src: Vec<String> = sources.iter().map(|(m, s)| format!("{m}: {s}")).collect();
+    let lines = [
+        format!("navigate_threshold = {{ {} }}", inner.join(", ")),
+        format!("navigate_threshold_source = \"{}\"", src.join(" | ")),
+    ];
+    let mut out: Vec<String> = Vec::new();
+    let mut top = true;
+    let mut placed = false;
+    for l in text.lines() {
+        let trimmed = l.trim_start();
+        if trimmed.starts_with('[') && top {
+            top = false;
+            out.extend(lines.iter().cloned());
+            placed = true;
+        }
+        if top
+            && (trimmed.starts_with("navigate_threshold ")
+                || trimmed.starts_with("navigate_threshold=")
+                || trimmed.starts_with("navigate_threshold_source"))
+        {
             continue;
         }
         out.push(l.to_string());
-        if top && l.trim_start().starts_with("dim") && !text.contains("\nnavigate_threshold") {
-            out.push(line.clone());
-            done = true;
-        }
     }
-    if !done {
-        return Err(modnav_core::InputError::new(manifest, "dim", "a model manifest with a top-level dim").into());
+    if !placed {
+        out.extend(lines.iter().cloned());
     }
     modnav_core::write_atomic(manifest, (out.join("\n") + "\n").as_bytes())?;
     Ok(())
@@ -244,16 +264,19 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("model.toml");
         std::fs::write(&p, "name = \"m\"\ndim = 4\nnavigate_threshold = 0.55\n\n[image]\nfile = \"a\"\n").unwrap();
-        write_threshold(&p, "text", 0.2994).unwrap();
-        write_threshold(&p, "both", 0.61).unwrap();
+        write_threshold(&p, "text", 0.2994, "data A").unwrap();
+        write_threshold(&p, "both", 0.61, "data B").unwrap();
         let t = std::fs::read_to_string(&p).unwrap();
-        assert_eq!(t.matches("navigate_threshold").count(), 1, "{t}");
+        assert_eq!(t.lines().filter(|l| l.starts_with("navigate_threshold =")).count(), 1, "{t}");
+        assert_eq!(t.lines().filter(|l| l.starts_with("navigate_threshold_source =")).count(), 1, "{t}");
         let doc: toml::Table = toml::from_str(&t).unwrap();
         let nt = doc["navigate_threshold"].as_table().unwrap();
         assert_eq!(nt["image"].as_float(), Some(0.55));
         assert_eq!(nt["text"].as_float(), Some(0.299));
         assert_eq!(nt["both"].as_float(), Some(0.61));
-        let q = std::fs::read_to_string(&p).unwrap();
-        assert!(q.contains("[image]\nfile"));
+        assert_eq!(doc["navigate_threshold_source"].as_str(), Some("both: data B | text: data A"));
+        assert!(t.contains("[image]\nfile"));
+        // The manifest still reads, with the thresholds per mode.
+        assert_eq!(doc["dim"].as_integer(), Some(4));
     }
 }

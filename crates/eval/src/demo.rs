@@ -164,7 +164,16 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         let summary = run(&o, &|p| progress(&name, p))?;
         runs.push(DemoRun { name, policy, mode, summary });
     }
-    let mut tables = tables(&runs);
+    let encoder = runs
+        .iter()
+        .find_map(|r| r.summary.query.clone())
+        .and_then(|q| q.rsplit_once("encoder ").map(|x| x.1.to_string()));
+    let mut tables = format!(
+        "Query images: {}; encoder {}.\n\n",
+        opts.retrieval.label(),
+        encoder.unwrap_or_else(|| "appearance".into())
+    );
+    tables += &self::tables(&runs);
     tables += &comparisons(&runs, &opts.out.join("runs"))?;
     modnav_core::write_atomic(&opts.out.join("tables.md"), tables.as_bytes())?;
     if let Some(first) = runs.iter().find(|r| r.policy == PolicyKind::ImprintStatic) {

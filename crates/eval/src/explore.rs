@@ -80,6 +80,8 @@ pub struct ExploreOptions {
     /// How IMPRINT scores a frontier: `{ mean_of_nearest = 3 }` (the thesis code) or `"own_cell"`
     /// (the thesis text).
     pub place_score: modnav_map::PlaceScore,
+    /// `frontier`'s text prompt in the text and both modes (`{}` = the target): VLFM's.
+    pub vlfm_prompt: String,
 }
 
 impl Default for ExploreOptions {
@@ -96,15 +98,19 @@ impl Default for ExploreOptions {
             cell_m: 1.0,
             map_size_m: 50.0,
             place_score: modnav_map::PlaceScore::MeanOfNearest(3),
+            vlfm_prompt: VLFM_PROMPT.into(),
         }
     }
 }
 
-/// VLFM's text prompt for a target (its value map scores frames against it): "Seems like there
-/// is a {target} ahead.", the target being a long-tail description without its `Category: ` prefix.
-pub fn vlfm_prompt(category: &str) -> String {
+/// VLFM's text prompt (its value map scores frames against it); `{}` is the target.
+pub const VLFM_PROMPT: &str = "Seems like there is a {} ahead.";
+
+/// `template` (e.g. [`VLFM_PROMPT`]) for a target: `{}` replaced by the long-tail description
+/// without its `Category: ` prefix.
+pub fn vlfm_prompt(template: &str, category: &str) -> String {
     let target = category.split_once(": ").map_or(category, |(_, d)| d).trim();
-    format!("Seems like there is a {target} ahead.")
+    template.replace("{}", target)
 }
 
 /// The key of a query mode in `navigate_threshold` tables: `image`, `text`, `both`.
@@ -305,7 +311,7 @@ impl ExplorePolicy {
         }
         let q = if self.kind == ExploreKind::Frontier && self.opts.query_mode != QueryMode::Image {
             // VLFM's value map: each frame's similarity to a text prompt about the target.
-            let prompt = vlfm_prompt(&spec.category);
+            let prompt = vlfm_prompt(&self.opts.vlfm_prompt, &spec.category);
             let text = self.encoder.embed_text(&[prompt.as_str()])?.remove(0);
             Query { text: Some(text), images: Vec::new(), mode: QueryMode::Text, reduction: Reduction::Mean }
         } else {
@@ -573,9 +579,10 @@ mod tests {
     #[test]
     fn vlfm_prompt_names_the_description() {
         assert_eq!(
-            super::vlfm_prompt("Couch: burnt orange two-seat fabric sofa"),
+            super::vlfm_prompt(super::VLFM_PROMPT, "Couch: burnt orange two-seat fabric sofa"),
             "Seems like there is a burnt orange two-seat fabric sofa ahead."
         );
-        assert_eq!(super::vlfm_prompt("chair"), "Seems like there is a chair ahead.");
+        assert_eq!(super::vlfm_prompt(super::VLFM_PROMPT, "chair"), "Seems like there is a chair ahead.");
+        assert_eq!(super::vlfm_prompt("a photo of a {}", "Bed: oak bed"), "a photo of a oak bed");
     }
 }

@@ -78,7 +78,10 @@ pub fn query_label(opts: &RunOptions) -> Option<String> {
         }
     };
     if opts.policy == PolicyKind::Frontier && opts.explore.query_mode != QueryMode::Image {
-        return Some(format!("VLFM's text prompt \"{}\", encoder {encoder}", crate::explore::vlfm_prompt("{target}")));
+        return Some(format!(
+            "VLFM's text prompt \"{}\", encoder {encoder}",
+            crate::explore::vlfm_prompt(&opts.explore.vlfm_prompt, "{target}")
+        ));
     }
     if !matches!(
         opts.policy,
@@ -87,11 +90,44 @@ pub fn query_label(opts: &RunOptions) -> Option<String> {
         return None;
     }
     let images = || format!("{} images from {}", opts.explore.images, opts.retrieval.label());
-    Some(match opts.explore.query_mode {
+    let what = match opts.explore.query_mode {
         QueryMode::Text => format!("the goal's description as text, encoder {encoder}"),
         QueryMode::Image => format!("{}, encoder {encoder}", images()),
         QueryMode::Both => format!("text and {}, encoder {encoder}", images()),
+    };
+    Some(if matches!(opts.policy, PolicyKind::Imprint | PolicyKind::Random) {
+        let (t, from) = threshold_used(opts);
+        format!("{what}; navigate threshold {t:.3} ({from})")
+    } else {
+        what
     })
+}
+
+/// The navigate threshold an IMPRINT run uses for its query mode and where it came from: the
+/// run's `explore.threshold`, else the encoder's calibration (model.toml, or the appearance
+/// encoder's compiled-in calibration file) with its recorded source, else IMPRINT's 0.40.
+pub fn threshold_used(opts: &RunOptions) -> (f32, String) {
+    if let Some(t) = opts.explore.threshold {
+        return (t, "set by the run: --threshold / explore.threshold".into());
+    }
+    let mode = crate::explore::mode_key(opts.explore.query_mode);
+    let (thr, src, file) = match &opts.encoder {
+        crate::EncoderChoice::Appearance => {
+            let (t, s) = modnav_embed::appearance::calibration();
+            (t, s, crate::calibrate::APPEARANCE_CALIBRATION.to_string())
+        }
+        crate::EncoderChoice::Onnx(p) => match modnav_embed::manifest::Manifest::read(p) {
+            Ok(m) => (m.navigate_threshold, m.navigate_threshold_source, p.display().to_string()),
+            Err(_) => (None, None, p.display().to_string()),
+        },
+    };
+    match thr.and_then(|t| t.for_mode(mode)) {
+        Some(t) => (t, format!("{file}: {}", src.unwrap_or_else(|| "no source recorded".into()))),
+        None => (
+            crate::explore::IMPRINT_THRESHOLD,
+            "IMPRINT's 0.40 for BLIP-2; not calibrated for this encoder and mode".into(),
+        ),
+    }
 }
 
 /// The file beside `results.jsonl` recording every query's images (see [`RetrievalLog`]).

@@ -4,7 +4,7 @@ use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use modnav_eval::options::{parse_resolution, parse_shard, EncoderChoice, RetrievalChoice};
-use modnav_eval::{run, PolicyKind, RunOptions, SensorChoice};
+use modnav_eval::{run, RunOptions, SensorChoice};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -64,9 +64,17 @@ struct RunArgs {
     /// Where scene ids are resolved.
     #[arg(long)]
     scenes: Option<PathBuf>,
-    /// Policy.
+    /// Policy: oracle, frontier, random, imprint, imprint-static; or your own agent:
+    /// `exec:CMD` (a program speaking the agent protocol) or `onnx:FILE` (an ONNX policy's
+    /// manifest); docs/agents.md.
     #[arg(long, default_value = "oracle")]
-    agent: PolicyKind,
+    agent: modnav_eval::AgentArg,
+    /// `exec` agents: seconds the agent may take per answer.
+    #[arg(long, default_value_t = 30.0)]
+    agent_timeout: f64,
+    /// `exec` agents: `npy` (rgb/depth as .npy files) or `none` (GPS, compass and goal only).
+    #[arg(long, default_value = "npy")]
+    agent_frames: String,
     /// Output folder (results.jsonl, summary.{json,csv,md}, run.json).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -189,7 +197,13 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
         bail!("modnav eval needs --dataset, --scenes and --out (or the `merge` subcommand)");
     };
     let mut opts = RunOptions::new(dataset, scenes, out.clone());
-    opts.policy = a.agent;
+    a.agent.apply(&mut opts);
+    opts.external.timeout_s = a.agent_timeout;
+    opts.external.frames = match a.agent_frames.as_str() {
+        "npy" => modnav_eval::agents::Frames::Npy,
+        "none" => modnav_eval::agents::Frames::None,
+        o => bail!("--agent-frames: expected npy or none, found `{o}`"),
+    };
     opts.workers = a.workers;
     opts.resume = a.resume;
     opts.seed = a.seed;

@@ -12,6 +12,8 @@ const SIDE: u32 = 64;
 const COLOR_BINS: usize = 72;
 const GRAD_BINS: usize = 8;
 const CELL: usize = COLOR_BINS + GRAD_BINS;
+/// Where [`CALIBRATION`] lives, relative to the repository root (`modnav calibrate --write` rewrites it).
+pub const CALIBRATION_FILE: &str = "assets/calibration/appearance.toml";
 /// IMPRINT's navigate thresholds for this encoder and where they came from: the data file
 /// `assets/calibration/appearance.toml`, written by `modnav calibrate --write` (this encoder has no
 /// model.toml), compiled in.

@@ -286,3 +286,52 @@ impl Encoder for OnnxEncoder {
         self.finish(rows)
     }
 }
+
+/// A tensor fed to a [`Graph`]: shape and values.
+pub enum Feed {
+    /// float32.
+    F32(Vec<i64>, Vec<f32>),
+    /// uint8.
+    U8(Vec<i64>, Vec<u8>),
+    /// int64.
+    I64(Vec<i64>, Vec<i64>),
+}
+
+/// Any ONNX model run with named inputs, read back as float32 outputs (the ONNX policies of
+/// `--agent onnx:` run through it, so ONNX Runtime stays in this crate).
+pub struct Graph {
+    session: Session,
+    file: std::path::PathBuf,
+}
+
+impl Graph {
+    /// Loads `file` on the process-wide runtime (one intra-op thread).
+    pub fn open(file: &Path) -> Result<Self> {
+        let env = environment()?;
+        Ok(Self { session: session(&env, file)?, file: file.to_path_buf() })
+    }
+
+    /// Runs the model on `inputs`; the named `outputs`' values (float32, C order), in that order.
+    pub fn run(&mut self, inputs: Vec<(String, Feed)>, outputs: &[&str]) -> Result<Vec<Vec<f32>>> {
+        let err = |e: &dyn std::fmt::Display| EmbedError::Model {
+            model: self.file.display().to_string(),
+            message: e.to_string(),
+        };
+        let mut feed: Vec<(std::borrow::Cow<'_, str>, ort::session::SessionInputValue<'_>)> = Vec::new();
+        for (name, f) in inputs {
+            let v: ort::session::SessionInputValue<'_> = match f {
+                Feed::F32(s, d) => Tensor::from_array((s, d)).map_err(|e| err(&e))?.into(),
+                Feed::U8(s, d) => Tensor::from_array((s, d)).map_err(|e| err(&e))?.into(),
+                Feed::I64(s, d) => Tensor::from_array((s, d)).map_err(|e| err(&e))?.into(),
+            };
+            feed.push((name.into(), v));
+        }
+        let out = self.session.run(feed).map_err(|e| err(&e))?;
+        let mut values = Vec::with_capacity(outputs.len());
+        for name in outputs {
+            let v = out.get(*name).ok_or_else(|| err(&format!("the model has no output `{name}`")))?;
+            values.push(v.try_extract_tensor::<f32>().map_err(|e| err(&e))?.1.to_vec());
+        }
+        Ok(values)
+    }
+}

@@ -6,6 +6,9 @@
 //! * [`text_model`]: `input_ids`, `attention_mask` `[N, L]` (int64) → Gather from a `vocab × dim`
 //!   table → × mask → ReduceSum over tokens → `text_embeds` `[N, dim]`: the sum of the tokens' rows.
 //!
+//! * [`policy_model`]: a recurrent policy for `--agent onnx:` tests: `h_in`, `compass` `[1, 1]` →
+//!   `logits` = `[h_in, compass] · W + b` `[1, A]` and `h_out` = `h_in + 1` (a step counter).
+//!
 //! ONNX IR 8, opset 17.
 
 fn varint(out: &mut Vec<u8>, mut v: u64) {
@@ -179,6 +182,30 @@ pub fn text_model(vocab: usize, dim: usize, table: &[f32]) -> Vec<u8> {
             value_info("attention_mask", INT64, &[Dim::Param("N"), Dim::Param("L")]),
         ],
         &[value_info("text_embeds", FLOAT, &[Dim::Param("N"), Dim::Fixed(dim as i64)])],
+    )
+}
+
+/// The policy: `logits = [h_in, compass] · w + b` (`w` row-major `2 × A`, `b` of `A`) and
+/// `h_out = h_in + 1`, with `h_in`, `compass` and `h_out` of shape `[1, 1]`.
+pub fn policy_model(w: &[f32], b: &[f32]) -> Vec<u8> {
+    let a = b.len();
+    assert_eq!(w.len(), 2 * a, "w must be 2 × A");
+    model(
+        &[
+            node("Concat", &["h_in", "compass"], &["feat"], &[attr_int("axis", 1)]),
+            node("MatMul", &["feat", "W"], &["wx"], &[]),
+            node("Add", &["wx", "B"], &["logits"], &[]),
+            node("Add", &["h_in", "one"], &["h_out"], &[]),
+        ],
+        &[tensor_f32("W", &[2, a as i64], w), tensor_f32("B", &[1, a as i64], b), tensor_f32("one", &[1, 1], &[1.0])],
+        &[
+            value_info("h_in", FLOAT, &[Dim::Fixed(1), Dim::Fixed(1)]),
+            value_info("compass", FLOAT, &[Dim::Fixed(1), Dim::Fixed(1)]),
+        ],
+        &[
+            value_info("logits", FLOAT, &[Dim::Fixed(1), Dim::Fixed(a as i64)]),
+            value_info("h_out", FLOAT, &[Dim::Fixed(1), Dim::Fixed(1)]),
+        ],
     )
 }
 

@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 /// The appearance encoder's calibration file, relative to the repository root.
-pub const APPEARANCE_CALIBRATION: &str = "assets/calibration/appearance.toml";
+pub use modnav_embed::appearance::CALIBRATION_FILE as APPEARANCE_CALIBRATION;
 
 /// What calibration measured.
 #[derive(Debug, Clone, Serialize)]

@@ -27,10 +27,17 @@ pub fn spec(e: &EpisodeRef<'_>) -> Result<EpisodeSpec, InputError> {
         episode_id: e.id(),
         scene_id: e.episode.scene_id.clone(),
         category: e.episode.object_category.clone(),
+        category_id: None,
         start_position,
         start_rotation,
         view_points: e.view_point_positions(),
         goal_positions: e.goals.iter().map(|g| g.position()).collect(),
         goal_object_ids: e.goals.iter().filter_map(|g| g.object_id_int()).collect(),
     })
+}
+
+/// The task id of `category` in the dataset's `category_to_task_category_id` (habitat-lab's
+/// `objectgoal`), when the dataset has the map and the entry is an integer.
+pub fn category_id(ds: &modnav_dataset::ObjectNavDataset, category: &str) -> Option<i64> {
+    ds.category_to_task_category_id()?.get(category)?.as_i64()
 }

@@ -23,6 +23,7 @@
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeDoctests;
 
+pub mod agents;
 pub mod bench;
 pub mod calibrate;
 pub mod compare;
@@ -40,7 +41,7 @@ pub mod runner;
 pub mod static_map;
 pub mod stats;
 
-pub use options::{EncoderChoice, RetrievalChoice, RunOptions, SensorChoice};
+pub use options::{AgentArg, EncoderChoice, RetrievalChoice, RunOptions, SensorChoice};
 pub use policy::{OraclePolicy, Policy, PolicyKind, PolicyTiming};
 pub use report::{summarize, Summary};
 pub use results::EpisodeResult;

@@ -90,6 +90,9 @@ pub struct RunOptions {
     /// Which episodes get a video `episodes/<key>.gif` (`none`, `failures`, `all`).
     #[serde(default)]
     pub video: crate::media::VideoChoice,
+    /// The user's own agent of `policy = "exec"` or `"onnx"` (docs/agents.md).
+    #[serde(default)]
+    pub external: crate::agents::ExternalAgent,
 }
 
 fn appearance() -> EncoderChoice {
@@ -126,6 +129,7 @@ impl RunOptions {
             coverage: Default::default(),
             episode_images: false,
             video: crate::media::VideoChoice::None,
+            external: Default::default(),
         }
     }
 
@@ -418,5 +422,45 @@ mod tests {
         assert_eq!(RetrievalChoice::from_name("catalog"), RetrievalChoice::Catalog);
         assert_eq!(RetrievalChoice::from_name("catalog-self"), RetrievalChoice::CatalogSelf);
         assert_eq!(EncoderChoice::from_name("m/model.toml").unwrap(), EncoderChoice::Onnx("m/model.toml".into()));
+    }
+}
+
+/// `--agent` as the command line spells it: a built-in policy's name, `exec:CMD` (a program
+/// speaking the agent protocol) or `onnx:FILE` (an ONNX policy's manifest or model).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentArg {
+    /// The policy.
+    pub kind: PolicyKind,
+    /// `exec`'s command or `onnx`'s file (empty for built-in policies).
+    pub target: String,
+}
+
+impl std::str::FromStr for AgentArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        for (prefix, kind) in [("exec:", PolicyKind::Exec), ("onnx:", PolicyKind::Onnx)] {
+            if let Some(t) = s.strip_prefix(prefix) {
+                if t.trim().is_empty() {
+                    return Err(format!(
+                        "`{s}`: give the {} after `{prefix}`",
+                        if kind == PolicyKind::Exec { "command" } else { "policy file" }
+                    ));
+                }
+                return Ok(AgentArg { kind, target: t.to_string() });
+            }
+        }
+        Ok(AgentArg { kind: s.parse()?, target: String::new() })
+    }
+}
+
+impl AgentArg {
+    /// Sets the run's policy (and, for `exec`/`onnx`, its command or file).
+    pub fn apply(&self, opts: &mut RunOptions) {
+        opts.policy = self.kind;
+        match self.kind {
+            PolicyKind::Exec => opts.external.command = self.target.clone(),
+            PolicyKind::Onnx => opts.external.onnx = self.target.clone().into(),
+            _ => {}
+        }
     }
 }

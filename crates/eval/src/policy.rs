@@ -3,7 +3,7 @@
 use crate::EvalError;
 use modnav_core::Rng;
 use modnav_nav::Fidelity;
-use modnav_sim::{Action, DistanceTo, EpisodeSpec, GreedyFollower, NavSpace, Observation, Simulator};
+use modnav_sim::{Action, DistanceTo, EpisodeSpec, GreedyFollower, Measures, NavSpace, Observation, Simulator};
 use serde::{Deserialize, Serialize};
 
 /// Seconds per part of the policy, summed over an episode.
@@ -79,6 +79,13 @@ pub trait Policy: Send {
     fn reset(&mut self, spec: &EpisodeSpec, sim: &Simulator, rng: Rng);
     /// The next action.
     fn act(&mut self, obs: &Observation, sim: &Simulator) -> Action;
+    /// The next action, or why the policy cannot give one (an external agent that died or
+    /// answered garbage): the episode then ends as a failure with that reason in `agent_error`.
+    fn try_act(&mut self, obs: &Observation, sim: &Simulator) -> Result<Action, String> {
+        Ok(self.act(obs, sim))
+    }
+    /// Called when an episode is over, with its measures.
+    fn finish(&mut self, _measures: &Measures) {}
     /// Why the episode cannot run with this policy (checked after `reset`), e.g. no query images.
     fn setup_error(&self) -> Option<&EvalError> {
         None
@@ -120,10 +127,14 @@ pub enum PolicyKind {
     Imprint,
     /// IMPRINT static: map the whole scene, then predict the top-k cells.
     ImprintStatic,
+    /// A program speaking the agent protocol (`exec:CMD`; `external.command`).
+    Exec,
+    /// An ONNX policy (`onnx:FILE`; `external.onnx`).
+    Onnx,
 }
 
 impl PolicyKind {
-    /// Every policy, in table order.
+    /// Every built-in policy, in table order.
     pub const ALL: [PolicyKind; 5] =
         [PolicyKind::Oracle, PolicyKind::Frontier, PolicyKind::Random, PolicyKind::Imprint, PolicyKind::ImprintStatic];
 
@@ -135,6 +146,8 @@ impl PolicyKind {
             PolicyKind::Random => "random",
             PolicyKind::Imprint => "imprint",
             PolicyKind::ImprintStatic => "imprint-static",
+            PolicyKind::Exec => "exec",
+            PolicyKind::Onnx => "onnx",
         }
     }
 }
@@ -148,8 +161,10 @@ impl std::str::FromStr for PolicyKind {
             "random" => Ok(PolicyKind::Random),
             "imprint" => Ok(PolicyKind::Imprint),
             "imprint-static" => Ok(PolicyKind::ImprintStatic),
+            "exec" => Ok(PolicyKind::Exec),
+            "onnx" => Ok(PolicyKind::Onnx),
             other => {
-                Err(format!("unknown agent `{other}` (expected: oracle, frontier, random, imprint, imprint-static)"))
+                Err(format!("unknown agent `{other}` (expected: oracle, frontier, random, imprint, imprint-static, exec:CMD or onnx:FILE)"))
             }
         }
     }

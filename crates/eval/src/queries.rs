@@ -64,7 +64,7 @@ pub fn uses_images(opts: &RunOptions) -> bool {
     match opts.policy {
         PolicyKind::Imprint | PolicyKind::ImprintStatic | PolicyKind::Random => images,
         PolicyKind::Frontier => opts.explore.query_mode == QueryMode::Image,
-        PolicyKind::Oracle => false,
+        PolicyKind::Oracle | PolicyKind::Exec | PolicyKind::Onnx => false,
     }
 }
 
@@ -114,7 +114,7 @@ pub fn threshold_used(opts: &RunOptions) -> (f32, String) {
     let (thr, src, file) = match &opts.encoder {
         crate::EncoderChoice::Appearance => {
             let (t, s) = modnav_embed::appearance::calibration();
-            (t, s, crate::calibrate::APPEARANCE_CALIBRATION.to_string())
+            (t, s, modnav_embed::appearance::CALIBRATION_FILE.to_string())
         }
         crate::EncoderChoice::Onnx(p) => match modnav_embed::manifest::Manifest::read(p) {
             Ok(m) => (m.navigate_threshold, m.navigate_threshold_source, p.display().to_string()),

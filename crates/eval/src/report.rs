@@ -150,6 +150,10 @@ pub struct Summary {
     /// Reasons episodes could not start, with how many each (the reason's text up to its first `:`
     /// after the scene, so similar errors group).
     pub error_reasons: BTreeMap<String, usize>,
+    /// External agents' failures (exited, garbage, timeout) by episode key: those episodes ran
+    /// and failed.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub agent_errors: BTreeMap<String, String>,
     /// Keys of the episodes that ran with d0 = 0 (SPL/SoftSPL undefined: habitat-lab raises).
     pub d0_zero: Vec<String>,
     /// Keys of the episodes that ran with an unreachable goal, d0 = ∞ (habitat-lab's SPL is NaN).
@@ -253,6 +257,7 @@ pub fn summarize(results: &[EpisodeResult]) -> Summary {
             *m.entry(e.to_string()).or_insert(0) += 1;
             m
         }),
+        agent_errors: results.iter().filter_map(|r| r.agent_error.clone().map(|e| (r.key.clone(), e))).collect(),
         d0_zero: results
             .iter()
             .filter(|r| r.error.is_none() && r.static_eval.is_none() && r.d0 == Some(0.0))
@@ -324,6 +329,12 @@ pub fn markdown(s: &Summary) -> String {
     );
     for (why, n) in &s.error_reasons {
         let _ = writeln!(out, "- failed to start ({n}×): {why}");
+    }
+    if !s.agent_errors.is_empty() {
+        let _ = writeln!(out, "\n{} episodes ended by an agent failure (counted as failures):", s.agent_errors.len());
+        for (key, why) in &s.agent_errors {
+            let _ = writeln!(out, "- {key}: {why}");
+        }
     }
     if !s.d0_zero.is_empty() || !s.d0_unreachable.is_empty() {
         let _ = writeln!(
@@ -490,6 +501,8 @@ mod tests {
             stop_called: Some(stop),
             final_position: None,
             static_eval: None,
+            agent_error: None,
+            actions: None,
         };
         // Stopped at 0.2 m (d0 4, path 5), at 0.7 m (d0 3, path 3), not stopped at 0.05 m.
         let rs = [r(0.2, true, 4.0, 5.0), r(0.7, true, 3.0, 3.0), r(0.05, false, 2.0, 2.0)];

@@ -77,6 +77,27 @@ pub struct EpisodeResult {
     /// `imprint-static`: the ranked predictions and SR@{1,2,3} m / DTG for k ∈ {1,3,5}.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub static_eval: Option<StaticEval>,
+    /// An external agent's failure (it exited, answered garbage or timed out): the episode ended
+    /// there and counts as a failure; the reason names the step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub agent_error: Option<String>,
+    /// External agents (`exec`, `onnx`): the actions taken, one letter each ([`action_letter`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actions: Option<String>,
+}
+
+/// The letter of an action in [`EpisodeResult::actions`]: `S`top, `F`orward, `L`eft, `R`ight,
+/// `U`p, `D`own.
+pub fn action_letter(a: modnav_sim::Action) -> char {
+    use modnav_sim::Action::*;
+    match a {
+        Stop => 'S',
+        MoveForward => 'F',
+        TurnLeft => 'L',
+        TurnRight => 'R',
+        LookUp => 'U',
+        LookDown => 'D',
+    }
 }
 
 /// A static episode's predictions and metrics.
@@ -128,6 +149,8 @@ impl EpisodeResult {
             stop_called: None,
             final_position: None,
             static_eval: None,
+            agent_error: None,
+            actions: None,
         }
     }
 }

@@ -107,6 +107,8 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
                 opts.fidelity,
             )))
         }
+        PolicyKind::Exec => return Ok(Box::new(crate::agents::exec::ExecPolicy::new(opts.external.clone()))),
+        PolicyKind::Onnx => return Ok(Box::new(crate::agents::onnx::OnnxPolicy::open(&opts.external)?)),
         PolicyKind::Frontier => ExploreKind::Frontier,
         PolicyKind::Random => ExploreKind::Random,
         PolicyKind::Imprint | PolicyKind::ImprintStatic => ExploreKind::Imprint,
@@ -224,6 +226,7 @@ impl Worker {
         let tm = Instant::now();
         let query = match opts.policy {
             PolicyKind::Oracle => "none (the oracle plans on the true navmesh)".to_string(),
+            PolicyKind::Exec | PolicyKind::Onnx => format!("the agent's own (goal \"{}\")", spec.category),
             _ => format!("{} of \"{}\"", opts.explore.query_mode.label(), spec.category),
         };
         let (w, h) = (sim.config.width, sim.config.image_height);
@@ -239,10 +242,22 @@ impl Worker {
         media_s += tm.elapsed().as_secs_f64();
         let mut timing = Timing::default();
         let mut last: Option<&'static str> = None;
+        let record = matches!(opts.policy, PolicyKind::Exec | PolicyKind::Onnx);
+        let mut actions = String::new();
+        let mut agent_error = None;
         while !task.is_done() {
             let tp = Instant::now();
-            let action = self.policy.act(&obs, sim);
+            let action = match self.policy.try_act(&obs, sim) {
+                Ok(a) => a,
+                Err(why) => {
+                    agent_error = Some(format!("step {}: {why}", task.measures.steps));
+                    break;
+                }
+            };
             timing.policy_s += tp.elapsed().as_secs_f64();
+            if record {
+                actions.push(crate::results::action_letter(action));
+            }
             if let (Some(r), Some(plan)) = (&mut rec, &plan) {
                 let tm = Instant::now();
                 let cap = video::Caption::after(&task.measures, last, &query);
@@ -270,6 +285,7 @@ impl Worker {
             _ => None,
         };
         media_s += tm.elapsed().as_secs_f64();
+        self.policy.finish(&task.measures);
         let final_position = sim.state().position.to_array();
         let pt = self.policy.timing();
         (timing.encode_s, timing.map_s, timing.plan_s, timing.goal_map_s) =
@@ -297,6 +313,8 @@ impl Worker {
             stop_called: Some(m.stop_called),
             final_position: Some(final_position),
             static_eval: None,
+            agent_error,
+            actions: record.then_some(actions),
         };
         let tm = Instant::now();
         let stem = opts.out.join("episodes").join(media::file_stem(&spec.key));
@@ -350,6 +368,8 @@ fn static_result(spec: &EpisodeSpec, policy: &dyn Policy, pred: &[(glam::Vec3, f
         map_bytes: policy.map_bytes().map(|b| b as u64),
         stop_called: None,
         final_position: None,
+        agent_error: None,
+        actions: None,
         static_eval: Some(StaticEval { predictions: pred.iter().map(|(p, s)| [p.x, p.y, p.z, *s]).collect(), top }),
     }
 }
@@ -392,7 +412,11 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
         if i % sn != si {
             continue;
         }
-        specs.push(crate::episodes::spec(e).map_err(|err| {
+        let spec = crate::episodes::spec(e).map(|mut s| {
+            s.category_id = crate::episodes::category_id(&ds, &s.category);
+            s
+        });
+        specs.push(spec.map_err(|err| {
             EpisodeResult::error(
                 e.key(),
                 e.id(),

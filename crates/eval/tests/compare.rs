@@ -29,6 +29,8 @@ fn ep(key: &str, success: bool, spl: f64, d0: Option<f64>) -> EpisodeResult {
         stop_called: Some(success),
         final_position: None,
         static_eval: None,
+        agent_error: None,
+        actions: None,
     }
 }
 

@@ -20,6 +20,9 @@ pub struct EpisodeSpec {
     pub scene_id: String,
     /// Target category.
     pub category: String,
+    /// The category's task id (the dataset's `category_to_task_category_id`; habitat-lab's
+    /// `objectgoal` observation), when the dataset has the map.
+    pub category_id: Option<i64>,
     /// Start position.
     pub start_position: Vec3,
     /// Start rotation.

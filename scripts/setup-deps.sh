@@ -156,4 +156,15 @@ import os
 os.replace(man + ".tmp", man)
 PY
 done
+# With --tests: the Python package's test environment, .tools/pyvenv (a venv): maturin (builds
+# python/), pytest, and habitat-lab's PyPI wheel with its dependencies (numpy 1.26, gym, hydra, …)
+# but not habitat-sim (tests/agents: an agent written against habitat.Agent runs unchanged).
+VENV=.tools/pyvenv
+if [ "${1:-}" = --tests ] && [ ! -x "$VENV/bin/pytest" -o ! -f "$VENV/.habitat-lab" ]; then
+  say "creating $VENV: maturin, pytest and habitat-lab==0.3.320260507 from PyPI (about a minute)"
+  python3 -m venv "$VENV" || { say "python3 -m venv failed: install python3-venv"; exit 1; }
+  "$VENV/bin/pip" install -q --disable-pip-version-check "maturin>=1.9,<2" pytest habitat-lab==0.3.320260507 \
+    || { say "could not pip-install maturin, pytest and habitat-lab into $VENV (the PyPI registry must be reachable)"; exit 1; }
+  touch "$VENV/.habitat-lab"
+fi
 say "ok: vulkan driver, $ORT, $NPM, $MODEL, $DARK, $CONSE"

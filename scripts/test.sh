@@ -22,15 +22,26 @@ cargo test --workspace 2>&1 | tee target/test-output.txt
 # The sensor tests again on wgpu's GL backend (llvmpipe through EGL; the default is Vulkan).
 # (--workspace keeps the feature set of the run above, so nothing is rebuilt.)
 MODNAV_BACKEND=gl cargo test --workspace --test sensors 2>&1 | tee -a target/test-output.txt
+# The Python package (crates/py + python/): maturin builds it in the dev profile (sharing the build
+# above), it goes into the test venv, and pytest runs python/tests against the same binary.
+(cd python && ../.tools/pyvenv/bin/maturin build --quiet --profile dev --out ../target/wheels 2>&1 | tail -1)
+.tools/pyvenv/bin/pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/modnav-0.1.0-*.whl
+MODNAV_BIN="$PWD/target/debug/modnav" .tools/pyvenv/bin/python -m pytest -q -rs python/tests 2>&1 | tee -a target/test-output.txt
 # One closing line for CI readers.
 python3 - <<'PY'
 import re
-p = f = 0
+p = f = pyskips = 0
 for line in open("target/test-output.txt", encoding="utf-8", errors="replace"):
     m = re.match(r"test result: \w+\. (\d+) passed; (\d+) failed", line)
     if m:
         p += int(m.group(1)); f += int(m.group(2))
+    # pytest's last line: "5 passed in 4.8s", "1 failed, 4 passed, 1 skipped in 5.0s".
+    if re.match(r"^=*\s*\d+ (passed|failed|skipped|error)", line) and re.search(r" in [\d.]+s", line):
+        counts = dict((k, int(n)) for n, k in re.findall(r"(\d+) (passed|failed|skipped|errors?)", line))
+        p += counts.get("passed", 0); f += counts.get("failed", 0) + counts.get("error", 0) + counts.get("errors", 0)
+        pyskips = counts.get("skipped", 0)
 skips = [l for l in open("target/test-skips.log", encoding="utf-8", errors="replace") if l.startswith("SKIPPED")]
+skips += [f"SKIPPED {n} pytest test(s) (see pytest's -rs lines above)\n" for n in [pyskips] if n]
 print(f"{p} passed, {f} failed, {len(skips)} skipped")
 for l in skips:
     print("  " + l.rstrip())

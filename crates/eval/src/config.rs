@@ -7,6 +7,11 @@
 //! everything left out keeps its default. A `--set` value is read as a TOML value (`3`, `0.5`,
 //! `true`, `"text"`, `[0, 4]`) and, when it is not one, as a string (`--set policy=imprint`).
 //! Relative paths are relative to the working directory, as on the command line.
+//!
+//! habitat-lab's key names are accepted where they map one to one ([`HABITAT_KEYS`]), in a file
+//! (`[habitat.environment] max_episode_steps = 500`) or a `--set`
+//! (`habitat.task.measurements.success.success_distance=1.0`); any other `habitat.` key is an
+//! error naming it.
 
 use crate::options::RunOptions;
 use crate::EvalError;
@@ -58,6 +63,83 @@ fn parse_value(text: &str) -> Value {
     }
 }
 
+/// habitat-lab config keys with a one-to-one modnav setting: (habitat-lab key, modnav key).
+pub const HABITAT_KEYS: &[(&str, &str)] = &[
+    ("habitat.seed", "seed"),
+    ("habitat.environment.max_episode_steps", "max_steps"),
+    ("habitat.dataset.data_path", "dataset"),
+    ("habitat.dataset.scenes_dir", "scenes"),
+    ("habitat.task.measurements.success.success_distance", "metrics.success_distance"),
+    ("habitat.simulator.forward_step_size", "agent.forward_step"),
+    ("habitat.simulator.turn_angle", "agent.turn_angle_deg"),
+    ("habitat.simulator.tilt_angle", "agent.tilt_angle_deg"),
+    ("habitat.simulator.agents.main_agent.height", "agent.height"),
+    ("habitat.simulator.agents.main_agent.radius", "agent.radius"),
+    ("habitat.simulator.agents.main_agent.sim_sensors.rgb_sensor.width", "agent.width"),
+    ("habitat.simulator.agents.main_agent.sim_sensors.rgb_sensor.height", "agent.image_height"),
+    ("habitat.simulator.agents.main_agent.sim_sensors.rgb_sensor.hfov", "agent.hfov_deg"),
+    ("habitat.simulator.agents.main_agent.sim_sensors.depth_sensor.width", "agent.width"),
+    ("habitat.simulator.agents.main_agent.sim_sensors.depth_sensor.height", "agent.image_height"),
+    ("habitat.simulator.agents.main_agent.sim_sensors.depth_sensor.hfov", "agent.hfov_deg"),
+    ("habitat.simulator.agents.main_agent.sim_sensors.depth_sensor.min_depth", "agent.min_depth"),
+    ("habitat.simulator.agents.main_agent.sim_sensors.depth_sensor.max_depth", "agent.max_depth"),
+    ("habitat.simulator.agents.main_agent.sim_sensors.depth_sensor.normalize_depth", "external.normalize_depth"),
+];
+
+/// Rewrites `over`'s `habitat.…` leaves to their modnav keys ([`HABITAT_KEYS`]); an unknown one
+/// is an error naming it and `file`.
+fn habitat_keys(over: &mut Value, file: &Path) -> Result<(), EvalError> {
+    let Some(h) = over.as_object_mut().and_then(|o| o.remove("habitat")) else { return Ok(()) };
+    fn leaves(v: &Value, path: String, out: &mut Vec<(String, Value)>) {
+        match v {
+            Value::Object(o) => o.iter().for_each(|(k, v)| leaves(v, format!("{path}.{k}"), out)),
+            v => out.push((path, v.clone())),
+        }
+    }
+    let mut found = Vec::new();
+    leaves(&h, "habitat".into(), &mut found);
+    for (key, value) in found {
+        let Some((_, to)) = HABITAT_KEYS.iter().find(|(k, _)| *k == key) else {
+            let known: Vec<&str> = HABITAT_KEYS.iter().map(|k| k.0).collect();
+            return Err(input(
+                file,
+                &key,
+                &format!("a habitat-lab key with a one-to-one modnav setting: {}", known.join(", ")),
+                "a key without one",
+            ));
+        };
+        let mut v = value;
+        for part in to.rsplit('.') {
+            let mut m = serde_json::Map::new();
+            m.insert(part.to_string(), v);
+            v = Value::Object(m);
+        }
+        let mut t = serde_json::Map::new();
+        std::mem::swap(&mut t, over.as_object_mut().expect("an object"));
+        let mut merged = Value::Object(t);
+        deep_insert(&mut merged, v);
+        *over = merged;
+    }
+    Ok(())
+}
+
+/// Inserts `v`'s leaves into `into`, creating objects on the way (later values win).
+fn deep_insert(into: &mut Value, v: Value) {
+    match (into, v) {
+        (Value::Object(a), Value::Object(b)) => {
+            for (k, v) in b {
+                match a.get_mut(&k) {
+                    Some(slot) if slot.is_object() && v.is_object() => deep_insert(slot, v),
+                    _ => {
+                        a.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
 /// Applies one `key=value` override (dotted key) to `tree`.
 fn apply_set(tree: &mut Value, set: &str) -> Result<(), EvalError> {
     let flag = Path::new("--set");
@@ -69,6 +151,7 @@ fn apply_set(tree: &mut Value, set: &str) -> Result<(), EvalError> {
         m.insert(part.to_string(), over);
         over = Value::Object(m);
     }
+    habitat_keys(&mut over, flag)?;
     merge(tree, &over, "", flag)
 }
 
@@ -81,7 +164,8 @@ fn tree(file: Option<&Path>, sets: &[String]) -> Result<Value, EvalError> {
             let line = e.span().map(|s| text[..s.start.min(text.len())].lines().count()).unwrap_or(0);
             input(f, &format!("line {line}"), "a run configuration in TOML (docs/simulation.md)", e.message())
         })?;
-        let over = serde_json::to_value(&t).map_err(|e| input(f, "", "TOML values", e))?;
+        let mut over = serde_json::to_value(&t).map_err(|e| input(f, "", "TOML values", e))?;
+        habitat_keys(&mut over, f)?;
         merge(&mut tree, &over, "", f)?;
     }
     for s in sets {
@@ -150,6 +234,25 @@ mod tests {
         let p = d.path().join("run.toml");
         std::fs::write(&p, text).unwrap();
         (d, p)
+    }
+
+    #[test]
+    fn habitat_lab_keys_map_one_to_one() {
+        let (_d, p) = write(
+            "[habitat.environment]\nmax_episode_steps = 77\n[habitat.simulator.agents.main_agent.sim_sensors.rgb_sensor]\nwidth = 160\nheight = 120\nhfov = 90\n[agent]\nradius = 0.2\n",
+        );
+        let o = load(
+            Some(&p),
+            &[
+                "habitat.task.measurements.success.success_distance=1.0".into(),
+                "habitat.simulator.agents.main_agent.sim_sensors.depth_sensor.normalize_depth=false".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!((o.max_steps, o.agent.width, o.agent.image_height, o.agent.hfov_deg), (77, 160, 120, 90.0));
+        assert_eq!((o.metrics.success_distance, o.agent.radius, o.external.normalize_depth), (1.0, 0.2, false));
+        let e = load(None, &["habitat.simulator.habitat_sim_v0.gpu_device_id=0".into()]).unwrap_err().to_string();
+        assert!(e.contains("habitat.simulator.habitat_sim_v0.gpu_device_id") && e.contains("one-to-one"), "{e}");
     }
 
     #[test]

@@ -16,6 +16,9 @@
 //!   95 % confidence intervals; [`report::merge`] combines shard outputs; [`compare`] — two runs
 //!   on the same episodes, paired (bootstrap intervals, McNemar's exact test).
 //! * [`stats`] — intervals (Wilson, bootstrap, normal) and McNemar's exact test.
+//! * [`env`] — [`env::Env`], habitat-lab's episode loop (`reset`, `step`, `episode_over`,
+//!   `get_metrics`) for agents that drive modnav themselves (the Python package); [`agents`] —
+//!   users' own agents run by the runner (`exec:` protocol, `onnx:` policies).
 //! * [`demo`] — `modnav demo`; [`bench`] — `modnav bench sim`.
 
 /// The README's library example, compiled and run as a doctest.
@@ -29,6 +32,7 @@ pub mod calibrate;
 pub mod compare;
 pub mod config;
 pub mod demo;
+pub mod env;
 pub mod episodes;
 pub mod explore;
 pub mod media;
@@ -134,6 +138,10 @@ pub enum EvalError {
     /// The worker threads could not be started.
     #[error("worker pool: {0}")]
     Workers(String),
+    /// [`env::Env`] used out of order (a step after the episode ended, a reset past the last
+    /// episode).
+    #[error("{0}")]
+    EnvState(String),
     /// An error shared by every episode that needed the same thing (a scene, a scene map).
     #[error("{0}")]
     Shared(Arc<EvalError>),

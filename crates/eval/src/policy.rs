@@ -131,6 +131,9 @@ pub enum PolicyKind {
     Exec,
     /// An ONNX policy (`onnx:FILE`; `external.onnx`).
     Onnx,
+    /// An agent driving `modnav.Env` from Python (the Python package's runs; `modnav eval`
+    /// cannot start one).
+    Python,
 }
 
 impl PolicyKind {
@@ -148,6 +151,7 @@ impl PolicyKind {
             PolicyKind::ImprintStatic => "imprint-static",
             PolicyKind::Exec => "exec",
             PolicyKind::Onnx => "onnx",
+            PolicyKind::Python => "python",
         }
     }
 }

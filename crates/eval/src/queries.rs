@@ -64,7 +64,7 @@ pub fn uses_images(opts: &RunOptions) -> bool {
     match opts.policy {
         PolicyKind::Imprint | PolicyKind::ImprintStatic | PolicyKind::Random => images,
         PolicyKind::Frontier => opts.explore.query_mode == QueryMode::Image,
-        PolicyKind::Oracle | PolicyKind::Exec | PolicyKind::Onnx => false,
+        PolicyKind::Oracle | PolicyKind::Exec | PolicyKind::Onnx | PolicyKind::Python => false,
     }
 }
 

@@ -126,7 +126,44 @@ pub const STATIC_KS: [usize; 3] = [1, 3, 5];
 pub const STATIC_THRESHOLDS: [f32; 3] = [1.0, 2.0, 3.0];
 
 impl EpisodeResult {
-    /// A record for an episode that could not run, with its reason.
+    /// The result of an episode that ran: its measures `m` at the end, where the agent ended
+    /// and the time breakdown (`wall_time_s`, `map_bytes`, `agent_error` and `actions` left for
+    /// the caller).
+    pub fn of_episode(
+        spec: &modnav_sim::EpisodeSpec,
+        policy: &str,
+        m: &modnav_sim::Measures,
+        final_position: [f32; 3],
+        timing: Timing,
+    ) -> Self {
+        let finite = |v: f32| v.is_finite().then_some(v as f64);
+        Self {
+            key: spec.key.clone(),
+            episode_id: spec.episode_id.clone(),
+            scene_id: spec.scene_id.clone(),
+            category: spec.category.clone(),
+            policy: policy.to_string(),
+            success: Some(m.success),
+            spl: Some(m.spl as f64),
+            soft_spl: Some(m.soft_spl as f64),
+            distance_to_goal: finite(m.distance_to_goal),
+            d0: finite(m.d0),
+            steps: m.steps,
+            path_length: m.path_length as f64,
+            collisions: m.collisions,
+            wall_time_s: 0.0,
+            timing,
+            error: None,
+            map_bytes: None,
+            stop_called: Some(m.stop_called),
+            final_position: Some(final_position),
+            static_eval: None,
+            agent_error: None,
+            actions: None,
+        }
+    }
+
+    /// The result of an episode that could not run, with the reason.
     pub fn error(spec_key: String, id: String, scene: String, category: String, policy: &str, why: String) -> Self {
         Self {
             key: spec_key,

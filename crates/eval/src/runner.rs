@@ -107,6 +107,11 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
                 opts.fidelity,
             )))
         }
+        PolicyKind::Python => {
+            return Err(EvalError::EnvState(
+                "policy `python` is an agent driving modnav.Env from Python (python/): modnav eval cannot start it; use exec:CMD for a program".into(),
+            ))
+        }
         PolicyKind::Exec => return Ok(Box::new(crate::agents::exec::ExecPolicy::new(opts.external.clone()))),
         PolicyKind::Onnx => return Ok(Box::new(crate::agents::onnx::OnnxPolicy::open(&opts.external)?)),
         PolicyKind::Frontier => ExploreKind::Frontier,
@@ -226,7 +231,9 @@ impl Worker {
         let tm = Instant::now();
         let query = match opts.policy {
             PolicyKind::Oracle => "none (the oracle plans on the true navmesh)".to_string(),
-            PolicyKind::Exec | PolicyKind::Onnx => format!("the agent's own (goal \"{}\")", spec.category),
+            PolicyKind::Exec | PolicyKind::Onnx | PolicyKind::Python => {
+                format!("the agent's own (goal \"{}\")", spec.category)
+            }
             _ => format!("{} of \"{}\"", opts.explore.query_mode.label(), spec.category),
         };
         let (w, h) = (sim.config.width, sim.config.image_height);
@@ -291,31 +298,10 @@ impl Worker {
         (timing.encode_s, timing.map_s, timing.plan_s, timing.goal_map_s) =
             (pt.encode_s, pt.map_s, pt.plan_s, pt.goal_map_s);
         let m = &task.measures;
-        let finite = |v: f32| v.is_finite().then_some(v as f64);
-        let mut result = EpisodeResult {
-            key: spec.key.clone(),
-            episode_id: spec.episode_id.clone(),
-            scene_id: spec.scene_id.clone(),
-            category: spec.category.clone(),
-            policy: self.policy.name().to_string(),
-            success: Some(m.success),
-            spl: Some(m.spl as f64),
-            soft_spl: Some(m.soft_spl as f64),
-            distance_to_goal: finite(m.distance_to_goal),
-            d0: finite(m.d0),
-            steps: m.steps,
-            path_length: m.path_length as f64,
-            collisions: m.collisions,
-            wall_time_s: 0.0,
-            timing,
-            error: None,
-            map_bytes: self.policy.map_bytes().map(|b| b as u64),
-            stop_called: Some(m.stop_called),
-            final_position: Some(final_position),
-            static_eval: None,
-            agent_error,
-            actions: record.then_some(actions),
-        };
+        let mut result = EpisodeResult::of_episode(spec, self.policy.name(), m, final_position, timing);
+        result.map_bytes = self.policy.map_bytes().map(|b| b as u64);
+        result.agent_error = agent_error;
+        result.actions = record.then_some(actions);
         let tm = Instant::now();
         let stem = opts.out.join("episodes").join(media::file_stem(&spec.key));
         if let Some(bytes) = video_bytes.filter(|_| opts.video == VideoChoice::All || !m.success) {

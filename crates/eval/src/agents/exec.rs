@@ -197,21 +197,25 @@ impl ExecPolicy {
     }
 
     fn write_frames(&self, o: &HabitatObservations<'_>, msg: &mut Value) -> Result<(), String> {
-        let io = |p: &std::path::Path, e: std::io::Error| format!("writing {}: {e}", p.display());
+        use modnav_core::npy;
+        let io = |p: &std::path::Path, e: modnav_core::FileError| format!("writing {}: {e}", p.display());
         if let Some(rgb) = o.rgb {
             let p = self.dir.join("rgb.npy");
             let flat: Vec<u8> = rgb.data.iter().flatten().copied().collect();
-            super::npy::write(&p, &[rgb.height as usize, rgb.width as usize, 3], &flat).map_err(|e| io(&p, e))?;
+            let bytes = npy::encode("|u1", &[rgb.height as usize, rgb.width as usize, 3], &flat);
+            modnav_core::write_atomic(&p, &bytes).map_err(|e| io(&p, e))?;
             msg["rgb"] = json!(p);
         }
         if let Some(d) = &o.depth {
             let p = self.dir.join("depth.npy");
-            super::npy::write(&p, &[d.height as usize, d.width as usize, 1], &d.data).map_err(|e| io(&p, e))?;
+            let bytes = npy::f32s(&[d.height as usize, d.width as usize, 1], &d.data);
+            modnav_core::write_atomic(&p, &bytes).map_err(|e| io(&p, e))?;
             msg["depth"] = json!(p);
         }
         if let Some(s) = o.semantic {
             let p = self.dir.join("semantic.npy");
-            super::npy::write(&p, &[s.height as usize, s.width as usize, 1], &s.data).map_err(|e| io(&p, e))?;
+            let bytes = npy::u32s(&[s.height as usize, s.width as usize, 1], &s.data);
+            modnav_core::write_atomic(&p, &bytes).map_err(|e| io(&p, e))?;
             msg["semantic"] = json!(p);
         }
         Ok(())

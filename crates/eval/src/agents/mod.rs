@@ -4,7 +4,6 @@
 //! ([`HabitatObservations`]); docs/agents.md is the user's guide.
 
 pub mod exec;
-pub mod npy;
 pub mod onnx;
 
 use modnav_core::{DepthF32, Rgb8, SemanticU32};

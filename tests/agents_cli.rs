@@ -89,13 +89,16 @@ fn exec_agents_run_fail_cleanly_and_the_run_goes_on() {
     }
 
     // Dies at its third observation in the first episode only (a marker file): that episode
-    // ends there as a failure naming the step; the agent is restarted for the next one.
+    // ends there as a failure naming the step; the agent is restarted for the next one, and that
+    // one process serves the remaining episodes (each start is logged: two in all).
     let marker = f.root.join("died");
+    let starts = f.root.join("dies-starts");
     let dies = script(
         &f,
         "dies.sh",
         &format!(
             r#"n=0
+echo start >> {s}
 while IFS= read -r line; do
   case "$line" in
     *'"type":"hello"'*) echo '{{"type":"hello","protocol":"modnav-agent/1"}}' ;;
@@ -106,15 +109,18 @@ while IFS= read -r line; do
   esac
 done
 "#,
-            m = marker.display()
+            m = marker.display(),
+            s = starts.display()
         ),
     );
-    let rs = eval(&f, "dies", &format!("exec:sh {dies}"), 2, &["--agent-frames", "none"]);
+    let rs = eval(&f, "dies", &format!("exec:sh {dies}"), 3, &["--agent-frames", "none"]);
+    assert_eq!(std::fs::read_to_string(&starts).unwrap().lines().count(), 2, "agent starts");
     let e = rs[0]["agent_error"].as_str().unwrap_or_else(|| panic!("{}", rs[0]));
     assert!(e.starts_with("step 2:") && e.contains("exited") && e.contains("exit status: 3"), "{e}");
     assert_eq!((actions(&rs[0]), &rs[0]["success"], &rs[0]["steps"]), ("FF", &Value::from(false), &Value::from(2)));
-    assert_eq!(rs[1]["agent_error"], Value::Null, "{}", rs[1]);
-    assert_eq!(actions(&rs[1]), "FFFFFFFFFFFF");
+    for r in &rs[1..] {
+        assert_eq!((actions(r), &r["agent_error"]), ("FFFFFFFFFFFF", &Value::Null), "{r}");
+    }
     let summary = std::fs::read_to_string(f.root.join("dies/summary.md")).unwrap();
     assert!(summary.contains("1 episodes ended by an agent failure"), "{summary}");
 

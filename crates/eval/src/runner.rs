@@ -482,28 +482,33 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
         .map_err(|e| EvalError::Workers(e.to_string()))?;
     let write_err: Mutex<Option<EvalError>> = Mutex::new(None);
     pool.install(|| {
-        todo.par_iter().with_max_len(1).for_each_init(
-            || Worker {
+        // Workers (policy, renderer, simulator) are kept in a pool and reused by every episode
+        // job (rayon's `for_each_init` would build one per job, i.e. per episode here): at most
+        // `workers` exist, and a worker keeps its renderer, its scene's simulator and an
+        // external agent's process from one episode to the next.
+        let idle: Mutex<Vec<Worker>> = Mutex::new(Vec::new());
+        todo.par_iter().with_max_len(1).for_each(|item| {
+            let taken = idle.lock().unwrap_or_else(|p| p.into_inner()).pop();
+            let mut w = taken.unwrap_or_else(|| Worker {
                 policy: make_policy(opts, &maps).expect("built once before the workers"),
                 renderer: None,
                 sim: None,
                 plans: BTreeMap::new(),
-            },
-            |w, item| {
-                let r = match item {
-                    Ok(spec) => w.run(&shared, spec),
-                    Err(r) => r.clone(),
-                };
-                let mut line = serde_json::to_vec(&r).expect("results serialise");
-                line.push(b'\n');
-                let mut g = sink.lock().unwrap_or_else(|p| p.into_inner());
-                if let Err(e) = g.0.write_all(&line) {
-                    *write_err.lock().unwrap_or_else(|p| p.into_inner()) = Some(io(&results_path)(e));
-                }
-                g.1.add(&r);
-                progress(&g.1);
-            },
-        )
+            });
+            let r = match item {
+                Ok(spec) => w.run(&shared, spec),
+                Err(r) => r.clone(),
+            };
+            idle.lock().unwrap_or_else(|p| p.into_inner()).push(w);
+            let mut line = serde_json::to_vec(&r).expect("results serialise");
+            line.push(b'\n');
+            let mut g = sink.lock().unwrap_or_else(|p| p.into_inner());
+            if let Err(e) = g.0.write_all(&line) {
+                *write_err.lock().unwrap_or_else(|p| p.into_inner()) = Some(io(&results_path)(e));
+            }
+            g.1.add(&r);
+            progress(&g.1);
+        })
     });
     if let Some(e) = write_err.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);

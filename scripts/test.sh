@@ -24,6 +24,7 @@ cargo test --workspace 2>&1 | tee target/test-output.txt
 MODNAV_BACKEND=gl cargo test --workspace --test sensors 2>&1 | tee -a target/test-output.txt
 # The Python package (crates/py + python/): maturin builds it in the dev profile (sharing the build
 # above), it goes into the test venv, and pytest runs python/tests against the same binary.
+rm -f target/wheels/modnav-*.whl
 (cd python && ../.tools/pyvenv/bin/maturin build --quiet --profile dev --out ../target/wheels 2>&1 | tail -1)
 .tools/pyvenv/bin/pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/modnav-0.1.0-*.whl
 MODNAV_BIN="$PWD/target/debug/modnav" .tools/pyvenv/bin/python -m pytest -q -rs python/tests 2>&1 | tee -a target/test-output.txt

@@ -52,7 +52,13 @@ def test_metrics_equal_modnav_eval_for_the_same_actions(config, tmp_path, cls):
     assert mine.keys() == theirs.keys()
     for key in mine:
         for field in COMPARED:
-            assert mine[key].get(field) == theirs[key].get(field), (key, field, theirs[key].get("agent_error"))
+            a, b = mine[key].get(field), theirs[key].get(field)
+            if isinstance(a, float) and isinstance(b, float):
+                # `modnav eval` re-reads its results.jsonl once (serde_json's default float
+                # parsing may land one ulp off); the values are the same f32 measures.
+                assert a == pytest.approx(b, rel=1e-12, abs=1e-15), (key, field)
+            else:
+                assert a == b, (key, field, theirs[key].get("agent_error"))
     # The returned means are habitat-lab's: the mean of each metric over the episodes.
     for m in ("success", "spl", "soft_spl", "distance_to_goal"):
         vals = [float(r[m]) for r in mine.values()]

@@ -69,6 +69,14 @@ run. `frontier` scores frames against VLFM's prompt "Seems like there is a {{tar
 Where goal and non-goal frames are barely separable for it (ROC AUC 0.50 for text, 0.55 for
 images: docs/encoders.md), expect little from any row; a row near the others says so.
 
+What this run can show: that every query mode runs end to end on the same episodes with a real
+(if weak) text–image space and queries that never picture the goal, and — in the static table,
+where the same maps are ranked by each query — whether the description as text or renders of other
+objects fitting it rank the goal's cells higher. What it cannot show: how a CLIP-class encoder
+would do (the surrogate knows only ImageNet's 1,000 classes; most rare objects map to a handful
+of them), nor any dynamic difference smaller than the paired intervals below, which are wide with
+24 episodes and success rates this low: read a row as a finding only where its interval excludes 0.
+
 {tables("conse")}
 ## Reading these tables
 

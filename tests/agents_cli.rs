@@ -18,14 +18,7 @@ struct Fixture {
 fn fixture() -> Fixture {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path().to_path_buf();
-    ok(modnav().args(["scene", "gen", "--seed", "34", "--rooms", "2", "--out"]).arg(root.join("scenes")));
-    ok(modnav()
-        .args(["dataset", "build", "--rare", "--los", "raycast", "--seed", "4", "--scenes"])
-        .arg(root.join("scenes"))
-        .arg("--out")
-        .arg(root.join("ds"))
-        .arg("--cache")
-        .arg(root.join("cache")));
+    common::rare_world(&root, 34, 2, Some(4));
     Fixture { _dir: dir, root }
 }
 

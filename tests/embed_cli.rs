@@ -115,14 +115,7 @@ fn text_image_and_both_queries_run_with_a_two_tower_model() {
         let out = c.output().unwrap();
         assert!(out.status.success(), "{:?}: {}", c, String::from_utf8_lossy(&out.stderr));
     };
-    ok(modnav().args(["scene", "gen", "--seed", "34", "--rooms", "2", "--out"]).arg(p("scenes")));
-    ok(modnav()
-        .args(["dataset", "build", "--rare", "--los", "raycast", "--seed", "4", "--scenes"])
-        .arg(p("scenes"))
-        .arg("--out")
-        .arg(p("ds"))
-        .arg("--cache")
-        .arg(p("cache")));
+    common::rare_world(d.path(), 34, 2, Some(4));
     let runs = [
         ("imprint", "text", "mean", "the goal's description as text"),
         ("imprint", "both", "mean", "text and 2 images from held-out catalogue renders"),

@@ -20,14 +20,7 @@ fn build_validate_eval_kill_and_resume() {
     let d = tempfile::tempdir().unwrap();
     let p = |s: &str| d.path().join(s);
     let cache = p("cache");
-    ok(modnav().args(["scene", "gen", "--seed", "31", "--rooms", "3", "--out"]).arg(p("scenes")));
-    let out = ok(modnav()
-        .args(["dataset", "build", "--rare", "--los", "raycast", "--seed", "2", "--scenes"])
-        .arg(p("scenes"))
-        .arg("--out")
-        .arg(p("ds"))
-        .arg("--cache")
-        .arg(&cache));
+    let out = common::rare_world(d.path(), 31, 3, Some(2));
     assert!(out.contains("episodes"), "{out}");
     let ds = p("ds/val.json.gz");
     let v = ok(modnav()
@@ -97,14 +90,7 @@ fn build_validate_eval_kill_and_resume() {
 fn a_toml_run_configuration_with_set_and_sweep() {
     let d = tempfile::tempdir().unwrap();
     let p = |s: &str| d.path().join(s);
-    ok(modnav().args(["scene", "gen", "--seed", "32", "--rooms", "2", "--out"]).arg(p("scenes")));
-    ok(modnav()
-        .args(["dataset", "build", "--rare", "--los", "raycast", "--scenes"])
-        .arg(p("scenes"))
-        .arg("--out")
-        .arg(p("ds"))
-        .arg("--cache")
-        .arg(p("cache")));
+    common::rare_world(d.path(), 32, 2, None);
     let cfg = p("run.toml");
     let text = format!(
         "dataset = {:?}\nscenes = {:?}\nout = {:?}\ncache = {:?}\npolicy = \"oracle\"\nlimit = 2\n[metrics]\nsuccess_distance = 0.2\n",
@@ -195,14 +181,7 @@ fn web_retrieval_runs_is_recorded_replays_offline_and_names_an_uncached_query() 
     use std::sync::atomic::Ordering;
     let d = tempfile::tempdir().unwrap();
     let p = |s: &str| d.path().join(s);
-    ok(modnav().args(["scene", "gen", "--seed", "33", "--rooms", "2", "--out"]).arg(p("scenes")));
-    ok(modnav()
-        .args(["dataset", "build", "--rare", "--los", "raycast", "--seed", "3", "--scenes"])
-        .arg(p("scenes"))
-        .arg("--out")
-        .arg(p("ds"))
-        .arg("--cache")
-        .arg(p("cache")));
+    common::rare_world(d.path(), 33, 2, Some(3));
     let (base, hits) = searxng_stub();
     let eval = |out: &str, cache: &str, offline: bool| {
         let mut c = modnav();

@@ -44,14 +44,7 @@ fn a_slurm_array_of_four_shards_merges_to_the_single_process_run() {
     let d = tempfile::tempdir().unwrap();
     let p = |s: &str| d.path().join(s);
     let cache = p("cache");
-    ok(modnav().args(["scene", "gen", "--seed", "33", "--rooms", "3", "--out"]).arg(p("scenes")));
-    ok(modnav()
-        .args(["dataset", "build", "--rare", "--los", "raycast", "--seed", "4", "--scenes"])
-        .arg(p("scenes"))
-        .arg("--out")
-        .arg(p("ds"))
-        .arg("--cache")
-        .arg(&cache));
+    common::rare_world(d.path(), 33, 3, Some(4));
     let ds = p("ds/val.json.gz");
     let eval_args = |out: &Path| -> Vec<String> {
         let mut a: Vec<String> =

@@ -87,7 +87,7 @@ class Env:
         return self._env.get_metrics()
 
     def close(self):
-        """Writes results.jsonl, run.json and the summaries; returns summary.md's text."""
+        """Writes results.jsonl, run.json, run.toml and the summaries; returns summary.md's text."""
         return self._env.close()
 
     @property

@@ -17,6 +17,25 @@ pub fn ok(c: &mut Command) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// A generated apartment (`modnav scene gen --seed SEED --rooms ROOMS`) in `root/scenes` and its
+/// long-tail ObjectNav dataset (`modnav dataset build --rare --los raycast [--seed DS_SEED]`) in
+/// `root/ds`, navmeshes cached in `root/cache`; the build's standard output.
+pub fn rare_world(root: &Path, seed: u64, rooms: u32, ds_seed: Option<u64>) -> String {
+    let (seed, rooms) = (seed.to_string(), rooms.to_string());
+    ok(modnav().args(["scene", "gen", "--seed", &seed, "--rooms", &rooms, "--out"]).arg(root.join("scenes")));
+    let mut c = modnav();
+    c.args(["dataset", "build", "--rare", "--los", "raycast"]);
+    if let Some(s) = ds_seed {
+        c.args(["--seed", &s.to_string()]);
+    }
+    ok(c.arg("--scenes")
+        .arg(root.join("scenes"))
+        .arg("--out")
+        .arg(root.join("ds"))
+        .arg("--cache")
+        .arg(root.join("cache")))
+}
+
 /// The lines of `results.jsonl` at `p`, wall time and timing blanked (the fields that differ
 /// between identical runs).
 pub fn results(p: &Path) -> Vec<serde_json::Value> {

@@ -74,7 +74,7 @@ struct RunArgs {
     agent_timeout: f64,
     /// `exec` agents: `npy` (rgb/depth as .npy files) or `none` (GPS, compass and goal only).
     #[arg(long, default_value = "npy")]
-    agent_frames: String,
+    agent_frames: modnav_eval::agents::Frames,
     /// Output folder (results.jsonl, summary.{json,csv,md}, run.json).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -199,11 +199,7 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
     let mut opts = RunOptions::new(dataset, scenes, out.clone());
     a.agent.apply(&mut opts);
     opts.external.timeout_s = a.agent_timeout;
-    opts.external.frames = match a.agent_frames.as_str() {
-        "npy" => modnav_eval::agents::Frames::Npy,
-        "none" => modnav_eval::agents::Frames::None,
-        o => bail!("--agent-frames: expected npy or none, found `{o}`"),
-    };
+    opts.external.frames = a.agent_frames;
     opts.workers = a.workers;
     opts.resume = a.resume;
     opts.seed = a.seed;

@@ -4,7 +4,7 @@
 //! [`Env::step`] takes an action, [`Env::episode_over`] and [`Env::metrics`] are habitat-lab's
 //! `episode_over` and `get_metrics()`. Every episode that ended (or was left by a `reset`) is
 //! recorded as `modnav eval` records it, with its actions; [`Env::close`] writes `results.jsonl`,
-//! `run.json` and the summaries to `out`, as `modnav eval` does (nothing is written before).
+//! `run.json`/`run.toml` and the summaries to `out`, as `modnav eval` does (nothing is written before).
 
 use crate::agents::HabitatObservations;
 use crate::options::{RunOptions, SensorChoice};
@@ -12,7 +12,7 @@ use crate::results::{action_letter, EpisodeResult, Timing};
 use crate::EvalError;
 use modnav_dataset::ObjectNavDataset;
 use modnav_render::Renderer;
-use modnav_sim::{Action, EpisodeSpec, Measures, ObjectNavTask, Observation, SensorBackend, Simulator};
+use modnav_sim::{Action, EpisodeSpec, Measures, ObjectNavTask, Observation, Simulator};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::time::Instant;
@@ -42,40 +42,14 @@ impl Env {
     /// Loads the run's dataset (episodes after `shard` and `limit`); scenes load when first
     /// needed. Fails when `out` already holds results.
     pub fn new(mut opts: RunOptions) -> Result<Self, EvalError> {
-        opts.agent.validate()?;
+        opts.validate()?;
         opts.policy = crate::PolicyKind::Python;
         let results_path = opts.out.join("results.jsonl");
         if std::fs::metadata(&results_path).is_ok_and(|m| m.len() > 0) {
             return Err(EvalError::ResultsExist(results_path));
         }
         let ds = ObjectNavDataset::load(&opts.dataset)?;
-        let (si, sn) = opts.shard;
-        let mut specs = Vec::new();
-        for (i, e) in ds.episodes().iter().enumerate() {
-            if sn > 1 && i % sn != si {
-                continue;
-            }
-            specs.push(
-                crate::episodes::spec(e)
-                    .map(|mut s| {
-                        s.category_id = crate::episodes::category_id(&ds, &s.category);
-                        s
-                    })
-                    .map_err(|err| {
-                        EpisodeResult::error(
-                            e.key(),
-                            e.id(),
-                            e.episode.scene_id.clone(),
-                            e.episode.object_category.clone(),
-                            crate::PolicyKind::Python.name(),
-                            format!("{}: {err}", ds.file_path(e.file).display()),
-                        )
-                    }),
-            );
-        }
-        if let Some(n) = opts.limit {
-            specs.truncate(n);
-        }
+        let specs = crate::episodes::of_run(&ds, &opts);
         Ok(Self {
             opts,
             specs,
@@ -101,35 +75,6 @@ impl Env {
     /// Episodes not yet started.
     pub fn episodes_left(&self) -> usize {
         self.specs.len() - self.next
-    }
-
-    fn simulator(&mut self, scene_id: &str) -> Result<(), EvalError> {
-        if self.sim.as_ref().is_some_and(|(s, _)| s == scene_id) {
-            return Ok(());
-        }
-        if let Some((_, old)) = self.sim.take() {
-            if let SensorBackend::Gpu(r, _) = old.sensors {
-                self.renderer = Some(r);
-            }
-        }
-        if !self.scenes.contains_key(scene_id) {
-            let (scene, nav) = crate::runner::load_scene_nav(&self.opts, scene_id)?;
-            self.scenes.insert(scene_id.to_string(), (Arc::new(scene), Arc::new(nav)));
-        }
-        let (scene, nav) = self.scenes[scene_id].clone();
-        let sensors = if self.opts.sensors == SensorChoice::None {
-            SensorBackend::None
-        } else {
-            let r = match self.renderer.take() {
-                Some(r) => r,
-                None => Box::new(Renderer::from_env()?),
-            };
-            let g = r.upload(&scene);
-            SensorBackend::Gpu(r, Box::new(g))
-        };
-        let sim = Simulator::new(scene, nav, self.opts.agent.clone(), sensors)?;
-        self.sim = Some((scene_id.to_string(), sim));
-        Ok(())
     }
 
     fn record(&mut self) {
@@ -172,9 +117,25 @@ impl Env {
                 }
             };
             let t0 = Instant::now();
-            let started = self.simulator(&spec.scene_id).and_then(|_| {
-                let sim = &mut self.sim.as_mut().expect("simulator").1;
-                ObjectNavTask::reset(sim, spec.clone(), self.opts.metrics, self.opts.max_steps).map_err(EvalError::from)
+            let (opts, scenes) = (&self.opts, &mut self.scenes);
+            let load = || -> Result<_, EvalError> {
+                if !scenes.contains_key(&spec.scene_id) {
+                    let (scene, nav) = crate::runner::load_scene_nav(opts, &spec.scene_id)?;
+                    scenes.insert(spec.scene_id.clone(), (Arc::new(scene), Arc::new(nav)));
+                }
+                Ok(scenes[&spec.scene_id].clone())
+            };
+            let render = opts.sensors != SensorChoice::None;
+            let started = crate::runner::switch_simulator(
+                &mut self.sim,
+                &mut self.renderer,
+                &spec.scene_id,
+                render,
+                &opts.agent,
+                load,
+            )
+            .and_then(|sim| {
+                ObjectNavTask::reset(sim, spec.clone(), opts.metrics, opts.max_steps).map_err(EvalError::from)
             });
             match started {
                 Ok((task, obs)) => {
@@ -252,8 +213,8 @@ impl Env {
         &self.results
     }
 
-    /// Records the current episode if it ended, writes `results.jsonl` (sorted by key), `run.json`
-    /// and the summaries to `out`, and returns the summary. An episode in progress is not
+    /// Records the current episode if it ended, writes `results.jsonl` (sorted by key),
+    /// `run.json`/`run.toml` and the summaries to `out`, and returns the summary. An episode in progress is not
     /// recorded.
     pub fn close(&mut self) -> Result<crate::Summary, EvalError> {
         if !self.episode_over() {
@@ -262,14 +223,8 @@ impl Env {
         self.record();
         std::fs::create_dir_all(&self.opts.out)
             .map_err(|source| EvalError::Io { path: self.opts.out.clone(), source })?;
-        let run_json = serde_json::to_vec_pretty(&self.opts).expect("options serialise");
-        modnav_core::write_atomic(&self.opts.out.join("run.json"), &run_json)?;
+        crate::runner::write_run_options(&self.opts)?;
         let mut all = self.results.clone();
-        all.sort_by(|a, b| a.key.cmp(&b.key));
-        crate::results::write_results(&self.opts.out.join("results.jsonl"), &all)?;
-        let mut summary = crate::summarize(&all);
-        summary.peak_rss_mib = modnav_core::fs::peak_rss_bytes().map(|b| b as f64 / 1048576.0);
-        crate::report::write_reports(&self.opts.out, &summary)?;
-        Ok(summary)
+        crate::runner::write_final(&self.opts.out, &mut all, None)
     }
 }

@@ -36,6 +36,40 @@ pub fn spec(e: &EpisodeRef<'_>) -> Result<EpisodeSpec, InputError> {
     })
 }
 
+/// A run's episodes in dataset order: those of `opts.shard` (valid: [`RunOptions::validate`]), at
+/// most `opts.limit`, each as its spec (with the goal category's task id) or as the error result it
+/// is recorded with (naming the dataset file).
+pub fn of_run(
+    ds: &modnav_dataset::ObjectNavDataset,
+    opts: &crate::RunOptions,
+) -> Vec<Result<EpisodeSpec, crate::EpisodeResult>> {
+    let (si, sn) = opts.shard;
+    let mut specs = Vec::new();
+    for (i, e) in ds.episodes().iter().enumerate() {
+        if i % sn != si {
+            continue;
+        }
+        let s = spec(e).map(|mut s| {
+            s.category_id = category_id(ds, &s.category);
+            s
+        });
+        specs.push(s.map_err(|err| {
+            crate::EpisodeResult::error(
+                e.key(),
+                e.id(),
+                e.episode.scene_id.clone(),
+                e.episode.object_category.clone(),
+                opts.policy.name(),
+                format!("{}: {err}", ds.file_path(e.file).display()),
+            )
+        }));
+    }
+    if let Some(n) = opts.limit {
+        specs.truncate(n);
+    }
+    specs
+}
+
 /// The task id of `category` in the dataset's `category_to_task_category_id` (habitat-lab's
 /// `objectgoal`), when the dataset has the map and the entry is an integer.
 pub fn category_id(ds: &modnav_dataset::ObjectNavDataset, category: &str) -> Option<i64> {

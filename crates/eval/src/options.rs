@@ -133,6 +133,17 @@ impl RunOptions {
         }
     }
 
+    /// Checks what a run cannot start without: `shard` is `i/n` with `0 ≤ i < n`, and the agent
+    /// and sensors are valid.
+    pub fn validate(&self) -> Result<(), EvalError> {
+        let (si, sn) = self.shard;
+        if sn == 0 || si >= sn {
+            return Err(InputError::new("", "--shard", "i/n with 0 ≤ i < n").found(format!("{si}/{sn}")).into());
+        }
+        self.agent.validate()?;
+        Ok(())
+    }
+
     /// The navmesh settings of the agent (habitat-lab rebuilds the navmesh for the agent's size).
     pub fn nav_settings(&self) -> NavSettings {
         NavSettings {

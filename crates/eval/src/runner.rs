@@ -132,36 +132,38 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
     Ok(Box::new(ExplorePolicy::new(kind, opts.explore.clone(), encoder, retrieve)))
 }
 
-/// The worker's simulator for `scene_id`, switching scenes (and keeping the renderer) when needed.
-fn simulator<'a>(
+/// The simulator in `slot` for `scene_id`, switching scenes when needed and keeping the renderer
+/// across them (`render`: with wgpu sensors; `load`: the scene and its navmesh, called only on a
+/// switch). The runner's workers and [`crate::env::Env`] both keep theirs here.
+pub(crate) fn switch_simulator<'a>(
     slot: &'a mut Option<(String, Simulator)>,
     renderer: &mut Option<Box<Renderer>>,
-    shared: &Shared<'_>,
     scene_id: &str,
+    render: bool,
+    agent: &modnav_sim::AgentConfig,
+    load: impl FnOnce() -> Result<(Arc<Scene>, Arc<Navigator>), EvalError>,
 ) -> Result<&'a mut Simulator, EvalError> {
-    {
-        if slot.as_ref().is_none_or(|(s, _)| s != scene_id) {
-            if let Some((_, old)) = slot.take() {
-                if let SensorBackend::Gpu(r, _) = old.sensors {
-                    *renderer = Some(r);
-                }
+    if slot.as_ref().is_none_or(|(s, _)| s != scene_id) {
+        if let Some((_, old)) = slot.take() {
+            if let SensorBackend::Gpu(r, _) = old.sensors {
+                *renderer = Some(r);
             }
-            let (scene, nav) = shared.scene(scene_id).clone().map_err(EvalError::Shared)?;
-            let sensors = if shared.render {
-                let r = match renderer.take() {
-                    Some(r) => r,
-                    None => Box::new(Renderer::from_env()?),
-                };
-                let g = r.upload(&scene);
-                SensorBackend::Gpu(r, Box::new(g))
-            } else {
-                SensorBackend::None
-            };
-            let sim = Simulator::new(scene, nav, shared.opts.agent.clone(), sensors)?;
-            *slot = Some((scene_id.to_string(), sim));
         }
-        Ok(&mut slot.as_mut().expect("simulator").1)
+        let (scene, nav) = load()?;
+        let sensors = if render {
+            let r = match renderer.take() {
+                Some(r) => r,
+                None => Box::new(Renderer::from_env()?),
+            };
+            let g = r.upload(&scene);
+            SensorBackend::Gpu(r, Box::new(g))
+        } else {
+            SensorBackend::None
+        };
+        let sim = Simulator::new(scene, nav, agent.clone(), sensors)?;
+        *slot = Some((scene_id.to_string(), sim));
     }
+    Ok(&mut slot.as_mut().expect("simulator").1)
 }
 
 /// The floor plan of `spec`'s floor (built once per worker, scene and floor).
@@ -201,10 +203,13 @@ impl Worker {
             )
         };
         let t0 = Instant::now();
-        let sim = match simulator(&mut self.sim, &mut self.renderer, shared, &spec.scene_id) {
-            Ok(s) => s,
-            Err(why) => return fail(why.to_string()),
-        };
+        let load = || shared.scene(&spec.scene_id).clone().map_err(EvalError::Shared);
+        let sim =
+            match switch_simulator(&mut self.sim, &mut self.renderer, &spec.scene_id, shared.render, &opts.agent, load)
+            {
+                Ok(s) => s,
+                Err(why) => return fail(why.to_string()),
+            };
         self.policy.prepare(sim);
         let (mut task, mut obs) = match ObjectNavTask::reset(sim, spec.clone(), opts.metrics, opts.max_steps) {
             Ok(x) => x,
@@ -363,13 +368,7 @@ fn static_result(spec: &EpisodeSpec, policy: &dyn Policy, pred: &[(glam::Vec3, f
 /// Runs the evaluation; `progress` is called after every episode. Returns the summary written to
 /// `summary.json`.
 pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<Summary, EvalError> {
-    let (si, sn) = opts.shard;
-    if sn == 0 || si >= sn {
-        return Err(modnav_core::InputError::new("", "--shard", "i/n with 0 ≤ i < n")
-            .found(format!("{si}/{sn}"))
-            .into());
-    }
-    opts.agent.validate()?;
+    opts.validate()?;
     let ds = ObjectNavDataset::load(&opts.dataset)?;
     let io = |p: &Path| {
         let p = p.to_path_buf();
@@ -385,37 +384,10 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
         }
         Vec::new()
     };
-    let run_json = serde_json::to_vec_pretty(opts).expect("options serialise");
-    modnav_core::write_atomic(&opts.out.join("run.json"), &run_json)?;
-    if let Some(t) = crate::config::to_toml(opts) {
-        modnav_core::write_atomic(&opts.out.join("run.toml"), t.as_bytes())?;
-    }
+    write_run_options(opts)?;
 
     // Episodes of this shard, as specs or as errors.
-    let refs = ds.episodes();
-    let mut specs: Vec<Result<EpisodeSpec, EpisodeResult>> = Vec::new();
-    for (i, e) in refs.iter().enumerate() {
-        if i % sn != si {
-            continue;
-        }
-        let spec = crate::episodes::spec(e).map(|mut s| {
-            s.category_id = crate::episodes::category_id(&ds, &s.category);
-            s
-        });
-        specs.push(spec.map_err(|err| {
-            EpisodeResult::error(
-                e.key(),
-                e.id(),
-                e.episode.scene_id.clone(),
-                e.episode.object_category.clone(),
-                opts.policy.name(),
-                format!("{}: {err}", ds.file_path(e.file).display()),
-            )
-        }));
-    }
-    if let Some(n) = opts.limit {
-        specs.truncate(n);
-    }
+    let specs = crate::episodes::of_run(&ds, opts);
     let done: BTreeSet<String> = previous.iter().map(|r| r.key.clone()).collect();
     let total = specs.len();
     let mut state = Progress { total, ..Default::default() };
@@ -516,15 +488,36 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     drop(sink);
     // Sorted, complete results replace the append log atomically.
     let mut all = read_results(&results_path, true)?;
-    all.sort_by(|a, b| a.key.cmp(&b.key));
-    all.dedup_by(|a, b| a.key == b.key);
-    crate::results::write_results(&results_path, &all)?;
+    let summary = write_final(&opts.out, &mut all, crate::queries::query_label(opts))?;
     if opts.episode_images || opts.video != VideoChoice::None || opts.out.join("episodes").is_dir() {
         media::sheet::write_sheet(&opts.out, &all)?;
     }
-    let mut summary = summarize(&all);
+    Ok(summary)
+}
+
+/// `run.json` and (when the options have a TOML form) `run.toml` in the run's `out`.
+pub(crate) fn write_run_options(opts: &RunOptions) -> Result<(), EvalError> {
+    let run_json = serde_json::to_vec_pretty(opts).expect("options serialise");
+    modnav_core::write_atomic(&opts.out.join("run.json"), &run_json)?;
+    if let Some(t) = crate::config::to_toml(opts) {
+        modnav_core::write_atomic(&opts.out.join("run.toml"), t.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// A finished run's outputs: `all` sorted by key (one result per key) replaces `out/results.jsonl`
+/// atomically, then the summaries (with the peak memory and `query`); the summary.
+pub(crate) fn write_final(
+    out: &Path,
+    all: &mut Vec<EpisodeResult>,
+    query: Option<String>,
+) -> Result<Summary, EvalError> {
+    all.sort_by(|a, b| a.key.cmp(&b.key));
+    all.dedup_by(|a, b| a.key == b.key);
+    crate::results::write_results(&out.join("results.jsonl"), all)?;
+    let mut summary = summarize(all);
     summary.peak_rss_mib = modnav_core::fs::peak_rss_bytes().map(|b| b as f64 / 1048576.0);
-    summary.query = crate::queries::query_label(opts);
-    report::write_reports(&opts.out, &summary)?;
+    summary.query = query;
+    report::write_reports(out, &summary)?;
     Ok(summary)
 }

@@ -14,16 +14,11 @@ pub fn action(a: &Bound<'_, PyAny>) -> PyResult<Action> {
     }
     if let Ok(s) = a.cast::<PyString>() {
         let s: String = s.extract()?;
-        let s = s.as_str();
-        return Action::ALL
-            .iter()
-            .copied()
-            .find(|x| x.name().eq_ignore_ascii_case(s))
-            .ok_or_else(|| PyValueError::new_err(format!("unknown action `{s}` (habitat-lab's names: stop, move_forward, turn_left, turn_right, look_up, look_down)")));
+        return Action::from_name(&s.to_ascii_lowercase()).ok_or_else(|| PyValueError::new_err(format!("unknown action `{s}` (habitat-lab's names: stop, move_forward, turn_left, turn_right, look_up, look_down)")));
     }
     let id: i64 = a.extract().map_err(|_| PyValueError::new_err("an action is an id, a name or {\"action\": …}"))?;
-    usize::try_from(id)
+    u64::try_from(id)
         .ok()
-        .and_then(|i| Action::ALL.get(i).copied())
+        .and_then(Action::from_id)
         .ok_or_else(|| PyValueError::new_err(format!("unknown action id {id} (0–5)")))
 }

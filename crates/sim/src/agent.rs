@@ -33,6 +33,16 @@ impl Action {
         Action::ALL.iter().position(|a| *a == self).unwrap_or(0) as u8
     }
 
+    /// The action with habitat-lab's id `id` (0–5).
+    pub fn from_id(id: u64) -> Option<Action> {
+        usize::try_from(id).ok().and_then(|i| Action::ALL.get(i).copied())
+    }
+
+    /// The action with habitat-lab's name `name` (`stop`, `move_forward`, …; exact).
+    pub fn from_name(name: &str) -> Option<Action> {
+        Action::ALL.iter().copied().find(|a| a.name() == name)
+    }
+
     /// habitat-lab's action name.
     pub fn name(self) -> &'static str {
         match self {

@@ -49,15 +49,8 @@ impl Running {
                 Err(format!("the agent gave no {what} within {} s", timeout.as_secs_f64()))
             }
             Err(RecvTimeoutError::Disconnected) => {
-                let status = (0..50)
-                    .find_map(|_| match self.child.try_wait() {
-                        Ok(Some(s)) => Some(s.to_string()),
-                        _ => {
-                            std::thread::sleep(Duration::from_millis(10));
-                            None
-                        }
-                    })
-                    .unwrap_or_else(|| "closed its stdout".into());
+                let status = exit_within(&mut self.child, Duration::from_millis(500));
+                let status = status.map(|s| s.to_string()).unwrap_or_else(|| "closed its stdout".into());
                 Err(format!("the agent exited ({status}) before its {what}"))
             }
         }
@@ -66,19 +59,29 @@ impl Running {
     fn stop(mut self) {
         let _ = self.send(&json!({"type": "bye"}));
         drop(self.stdin);
-        for _ in 0..100 {
-            if let Ok(Some(_)) = self.child.try_wait() {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(10));
+        if exit_within(&mut self.child, Duration::from_secs(1)).is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
         }
-        let _ = self.child.kill();
-        let _ = self.child.wait();
     }
 
     fn kill(mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
+    }
+}
+
+/// `child`'s exit status once it exits, waiting at most `limit`.
+fn exit_within(child: &mut Child, limit: Duration) -> Option<std::process::ExitStatus> {
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Ok(Some(s)) = child.try_wait() {
+            return Some(s);
+        }
+        if t0.elapsed() >= limit {
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(10));
     }
 }
 
@@ -90,8 +93,8 @@ pub fn parse_action(line: &str) -> Result<Action, String> {
     let shown: String = line.chars().take(120).collect();
     let v: Value = serde_json::from_str(line).map_err(|e| format!("`{shown}` is not JSON ({e}); {EXPECTED}"))?;
     let a = v.get("action").ok_or_else(|| format!("`{shown}` has no `action`; {EXPECTED}"))?;
-    let by_id = a.as_u64().and_then(|i| Action::ALL.get(i as usize).copied());
-    let by_name = a.as_str().and_then(|s| Action::ALL.iter().copied().find(|x| x.name().eq_ignore_ascii_case(s)));
+    let by_id = a.as_u64().and_then(Action::from_id);
+    let by_name = a.as_str().and_then(|s| Action::from_name(&s.to_ascii_lowercase()));
     by_id.or(by_name).ok_or_else(|| format!("`{shown}`: unknown action {a}; {EXPECTED}"))
 }
 

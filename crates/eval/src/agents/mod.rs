@@ -56,6 +56,17 @@ pub enum Frames {
     None,
 }
 
+impl std::str::FromStr for Frames {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "npy" => Ok(Frames::Npy),
+            "none" => Ok(Frames::None),
+            o => Err(format!("unknown frames `{o}` (expected npy or none)")),
+        }
+    }
+}
+
 /// One observation as habitat-lab's ObjectNav task names and shapes it: `rgb` (H×W×3 uint8),
 /// `depth` (H×W×1 float32, clipped and normalised as habitat-lab's depth sensor), `semantic`
 /// (H×W×1 uint32, when asked), `objectgoal` (the category's task id, (1,) int64), `gps` ((2,) float32: habitat-lab's

@@ -117,8 +117,7 @@ impl PolicyManifest {
         m.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let mut actions = Vec::new();
         for (i, a) in m.actions.iter().enumerate() {
-            let found = Action::ALL.iter().copied().find(|x| x.name() == a);
-            actions.push(found.ok_or_else(|| {
+            actions.push(Action::from_name(a).ok_or_else(|| {
                 InputError::new(
                     &path,
                     format!("actions[{i}]"),

@@ -15,28 +15,17 @@ import sys
 
 import numpy as np
 import onnx
-from onnx import TensorProto, helper, numpy_helper
+from onnx import TensorProto, helper
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from onnx_graph import Graph as GraphBase  # noqa: E402
 from pth_reader import load_state_dict  # noqa: E402
 
 EPS = 1e-3
 STAGES = [(1, 3, 1, 1), (2, 3, 2, 6), (2, 5, 2, 6), (3, 3, 2, 6), (3, 5, 1, 6), (4, 5, 2, 6), (1, 3, 1, 6)]
 
 
-class Graph:
-    def __init__(self, sd):
-        self.sd, self.nodes, self.inits, self.n = sd, [], [], 0
-
-    def name(self, p):
-        self.n += 1
-        return f"{p}_{self.n}"
-
-    def const(self, arr, p):
-        n = self.name(p)
-        self.inits.append(numpy_helper.from_array(np.ascontiguousarray(arr.astype(np.float32)), n))
-        return n
-
+class Graph(GraphBase):
     def conv_bn(self, x, conv, bn, stride, groups, act=True):
         w = self.sd[conv + ".weight"].astype(np.float64)
         g, b = self.sd[bn + ".weight"], self.sd[bn + ".bias"]

@@ -36,7 +36,10 @@ import unicodedata
 
 import numpy as np
 import onnx
-from onnx import TensorProto, helper, numpy_helper
+from onnx import TensorProto, helper
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from onnx_graph import Graph as GraphBase  # noqa: E402
 
 LAYERS, HIDDEN, HEADS, EPS = 6, 384, 12, 1e-12
 PROMPT = "a photo of a {}"
@@ -209,24 +212,7 @@ def numpy_embed_many(sd, id_lists):
 
 
 # --- the ONNX graph ---
-class Graph:
-    def __init__(self, sd):
-        self.sd, self.nodes, self.inits, self.n = sd, [], [], 0
-
-    def name(self, p):
-        self.n += 1
-        return f"{p}_{self.n}"
-
-    def const(self, arr, p, dtype=np.float32):
-        n = self.name(p)
-        self.inits.append(numpy_helper.from_array(np.ascontiguousarray(np.asarray(arr).astype(dtype)), n))
-        return n
-
-    def op(self, kind, inputs, p=None, **attrs):
-        y = self.name(p or kind.lower())
-        self.nodes.append(helper.make_node(kind, inputs, [y], **attrs))
-        return y
-
+class Graph(GraphBase):
     def linear(self, x, pre):
         w = self.const(self.sd[pre + ".weight"].T, "w")
         return self.op("Add", [self.op("MatMul", [x, w]), self.const(self.sd[pre + ".bias"], "b")])

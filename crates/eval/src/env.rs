@@ -225,6 +225,7 @@ impl Env {
             .map_err(|source| EvalError::Io { path: self.opts.out.clone(), source })?;
         crate::runner::write_run_options(&self.opts)?;
         let mut all = self.results.clone();
-        crate::runner::write_final(&self.opts.out, &mut all, None)
+        crate::runner::write_sorted_results(&self.opts.out, &mut all)?;
+        crate::runner::write_summary(&self.opts.out, &all, None)
     }
 }

@@ -488,11 +488,12 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     drop(sink);
     // Sorted, complete results replace the append log atomically.
     let mut all = read_results(&results_path, true)?;
-    let summary = write_final(&opts.out, &mut all, crate::queries::query_label(opts))?;
+    write_sorted_results(&opts.out, &mut all)?;
+    // The sheet before the summaries: summary.md links to it when it exists.
     if opts.episode_images || opts.video != VideoChoice::None || opts.out.join("episodes").is_dir() {
         media::sheet::write_sheet(&opts.out, &all)?;
     }
-    Ok(summary)
+    write_summary(&opts.out, &all, crate::queries::query_label(opts))
 }
 
 /// `run.json` and (when the options have a TOML form) `run.toml` in the run's `out`.
@@ -505,16 +506,17 @@ pub(crate) fn write_run_options(opts: &RunOptions) -> Result<(), EvalError> {
     Ok(())
 }
 
-/// A finished run's outputs: `all` sorted by key (one result per key) replaces `out/results.jsonl`
-/// atomically, then the summaries (with the peak memory and `query`); the summary.
-pub(crate) fn write_final(
-    out: &Path,
-    all: &mut Vec<EpisodeResult>,
-    query: Option<String>,
-) -> Result<Summary, EvalError> {
+/// A finished run's results: `all` sorted by key (one result per key) replaces
+/// `out/results.jsonl` atomically.
+pub(crate) fn write_sorted_results(out: &Path, all: &mut Vec<EpisodeResult>) -> Result<(), EvalError> {
     all.sort_by(|a, b| a.key.cmp(&b.key));
     all.dedup_by(|a, b| a.key == b.key);
-    crate::results::write_results(&out.join("results.jsonl"), all)?;
+    crate::results::write_results(&out.join("results.jsonl"), all)
+}
+
+/// A finished run's summaries (`summary.json`, `.csv`, `.md`) with the peak memory and `query`;
+/// the summary.
+pub(crate) fn write_summary(out: &Path, all: &[EpisodeResult], query: Option<String>) -> Result<Summary, EvalError> {
     let mut summary = summarize(all);
     summary.peak_rss_mib = modnav_core::fs::peak_rss_bytes().map(|b| b as f64 / 1048576.0);
     summary.query = query;

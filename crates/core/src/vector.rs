@@ -20,9 +20,61 @@ pub fn normalize(v: &mut [f32]) {
     }
 }
 
+/// `v.floor()` without a libm call (x86-64's baseline has no rounding instruction, so `floor`
+/// there is a function call; the grids floor once per depth pixel): the same value for every
+/// input, NaN and infinities included.
+#[inline]
+pub fn floor(v: f32) -> f32 {
+    // Below 2^23 in magnitude a float may have a fraction and fits an i32; above it is integral.
+    if v.abs() < 8_388_608.0 {
+        let t = v as i32 as f32;
+        if t > v {
+            t - 1.0
+        } else {
+            // Keeps -0.0's sign, as libm's floor does.
+            t.copysign(v)
+        }
+    } else {
+        v
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_equals_libm_floor() {
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            0.999_999_94,
+            -0.999_999_94,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            -8_388_609.0,
+            1e20,
+            -1e20,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::MAX,
+            f32::MIN,
+        ];
+        let mut rng = crate::Rng::new(7);
+        let random = (0..200_000).map(|_| rng.range(-1000.0, 1000.0));
+        for v in special.into_iter().chain(random) {
+            // Bit equality (so -0.0 stays -0.0 where libm gives it).
+            assert_eq!(floor(v).to_bits(), v.floor().to_bits(), "{v}");
+        }
+        assert!(floor(f32::NAN).is_nan());
+    }
 
     #[test]
     fn cosine_by_hand() {

@@ -29,7 +29,7 @@ use glam::{Affine2, Vec2, Vec3};
 use modnav_core::{MapPose, Pose, Rgb8, Rng};
 use modnav_embed::Encoder;
 use modnav_map::embedding::{EmbeddingGridConfig, EmbeddingGridMap};
-use modnav_map::geometry::{CameraPose, SensorSpec};
+use modnav_map::geometry::{CameraPose, FrameGeometry, SensorSpec};
 use modnav_map::interface::{FrontierSource, GoalScorer, Mapper, Payload, Queryable};
 use modnav_map::obstacle::{ObstacleMap, ObstacleMapConfig};
 use modnav_map::query::{score, Query, QueryMode, Reduction};
@@ -82,6 +82,10 @@ pub struct ExploreOptions {
     pub place_score: modnav_map::PlaceScore,
     /// `frontier`'s text prompt in the text and both modes (`{}` = the target): VLFM's.
     pub vlfm_prompt: String,
+    /// Back-project every this-many-th depth pixel and row into the maps (default: the widest
+    /// step that still hits every 5 cm obstacle cell in range, [`SensorSpec::pixel_stride`]: 1 at
+    /// 160×120, 3 at 640×480); 1 projects every pixel.
+    pub pixel_stride: Option<u32>,
 }
 
 impl Default for ExploreOptions {
@@ -99,6 +103,7 @@ impl Default for ExploreOptions {
             map_size_m: 50.0,
             place_score: modnav_map::PlaceScore::MeanOfNearest(3),
             vlfm_prompt: VLFM_PROMPT.into(),
+            pixel_stride: None,
         }
     }
 }
@@ -154,6 +159,8 @@ pub struct ExplorePolicy {
     trail: Vec<(f32, f32)>,
     /// The frontier waypoints of the last decision (map frame), for pictures.
     frontiers: Vec<(f32, f32)>,
+    /// The obstacle map's frontiers and the map revision they were extracted at.
+    frontier_cache: Option<(u64, Vec<modnav_map::interface::Frontier>)>,
     /// Time per part in the current episode.
     pub timing: PolicyTiming,
     /// Why the last episode could not set up its query, if it could not.
@@ -182,6 +189,7 @@ impl ExplorePolicy {
             plan: None,
             trail: Vec::new(),
             frontiers: Vec::new(),
+            frontier_cache: None,
             timing: PolicyTiming::default(),
             setup_error: None,
         }
@@ -443,6 +451,7 @@ impl Policy for ExplorePolicy {
         self.plan = None;
         self.trail.clear();
         self.frontiers.clear();
+        self.frontier_cache = None;
         self.follower = GreedyFollower::new(0.3, c.forward_step, c.turn_angle_deg);
         self.follower.escape_on_error = true;
         self.timing = PolicyTiming::default();
@@ -475,16 +484,22 @@ impl Policy for ExplorePolicy {
         let emb = self.encoder.embed_images(std::slice::from_ref(rgb)).ok().map(|mut v| v.remove(0));
         self.timing.encode_s += t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
-        if let Some(om) = &mut self.obstacle {
-            let _ = om.update_map(rgb, depth, &pose, &Payload::None);
+        // One back-projection feeds every map (they share the sensor).
+        let geo = self.obstacle.as_ref().and_then(|om| {
+            let sensor = *om.sensor();
+            let stride = self.opts.pixel_stride.unwrap_or_else(|| sensor.pixel_stride(om.config().grid.cell_m));
+            FrameGeometry::strided(depth, &sensor, pose, stride).ok()
+        });
+        if let (Some(om), Some(geo)) = (&mut self.obstacle, &geo) {
+            let _ = om.update_geometry(rgb, geo, &Payload::None);
         }
         let tg = Instant::now();
-        if let (Some(vm), Some(e), Some(q)) = (&mut self.value, &emb, &self.query) {
+        if let (Some(vm), Some(e), Some(q), Some(geo)) = (&mut self.value, &emb, &self.query, &geo) {
             let s = score(q, e);
-            let _ = vm.update_map(rgb, depth, &pose, &Payload::Score(s));
+            let _ = vm.update_geometry(rgb, geo, &Payload::Score(s));
         }
-        if let (Some(g), Some(e)) = (&mut self.grid, &emb) {
-            let _ = g.update_map(rgb, depth, &pose, &Payload::Global(e));
+        if let (Some(g), Some(e), Some(geo)) = (&mut self.grid, &emb, &geo) {
+            let _ = g.update_geometry(rgb, geo, &Payload::Global(e));
         }
         self.timing.goal_map_s += tg.elapsed().as_secs_f64();
         self.timing.map_s += t1.elapsed().as_secs_f64();
@@ -501,7 +516,12 @@ impl Policy for ExplorePolicy {
 impl ExplorePolicy {
     fn decide(&mut self, obs: &Observation, _sim: &Simulator) -> Action {
         let agent = self.map_xy(obs.state.position);
-        let frontiers = self.obstacle.as_ref().map(|o| o.frontiers()).unwrap_or_default();
+        // Extracted again only when the map changed since the last decision (the same frontiers).
+        let revision = self.obstacle.as_ref().map(|o| o.revision());
+        if self.frontier_cache.as_ref().map(|c| c.0) != revision {
+            self.frontier_cache = self.obstacle.as_ref().map(|o| (o.revision(), o.frontiers()));
+        }
+        let frontiers = self.frontier_cache.as_ref().map(|c| c.1.clone()).unwrap_or_default();
         self.frontiers.clear();
         self.frontiers.extend(frontiers.iter().map(|f| f.xy));
         // Navigate to the best place when it is good enough, late, or nothing is left to explore.

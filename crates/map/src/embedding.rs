@@ -96,6 +96,10 @@ struct Entry {
     emb: Vec<f32>,
     writes: u32,
     weight: f32,
+    /// `score(query, emb)` for the map's query, kept current on every write and query change
+    /// (NaN without a query): scoring every cell again for each decision was most of a step's
+    /// goal-scoring cost.
+    score: f32,
 }
 
 /// IMPRINT's sparse embedding grid.
@@ -166,7 +170,7 @@ impl EmbeddingGridMap {
             grow(x + r * a.cos(), y + r * a.sin());
         }
         let m = 2 * self.cfg.closing as i32 + 2;
-        let cell_index = |v: f32, o: i32| (v / full.cell_m).floor() as i32 + o;
+        let cell_index = |v: f32, o: i32| modnav_core::vector::floor(v / full.cell_m) as i32 + o;
         let (x0, y0) = ((cell_index(lo.0, full.origin_x) - m).max(0), (cell_index(lo.1, full.origin_y) - m).max(0));
         let x1 = (cell_index(hi.0, full.origin_x) + m).min(full.width as i32 - 1);
         let y1 = (cell_index(hi.1, full.origin_y) + m).min(full.height as i32 - 1);
@@ -229,9 +233,11 @@ impl EmbeddingGridMap {
     }
 
     fn write(&mut self, c: Cell, e: &[f32], weight: f32) {
+        let query = &self.query;
+        let scored = |emb: &[f32]| query.as_ref().map_or(f32::NAN, |q| score(q, emb));
         match self.cells.get_mut(&c) {
             None => {
-                self.cells.insert(c, Entry { emb: e.to_vec(), writes: 1, weight });
+                self.cells.insert(c, Entry { emb: e.to_vec(), writes: 1, weight, score: scored(e) });
             }
             Some(entry) => {
                 let n = entry.writes as f32;
@@ -246,6 +252,7 @@ impl EmbeddingGridMap {
                 }
                 entry.writes += 1;
                 entry.weight += weight;
+                entry.score = scored(&entry.emb);
             }
         }
     }
@@ -351,8 +358,16 @@ impl EmbeddingGridMap {
                     }
                     let mut d: Vec<(f32, Cell, f32)> =
                         scored.iter().map(|(c, (cx, cy), v)| ((cx - x).hypot(cy - y), *c, *v)).collect();
-                    d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                    let take: Vec<f32> = d.iter().take(n.max(1)).map(|t| t.2).collect();
+                    // The n nearest by (distance, cell), a total order: selected, then sorted, they
+                    // are the first n of the fully sorted list, in its order.
+                    let order = |a: &(f32, Cell, f32), b: &(f32, Cell, f32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+                    let n = n.max(1);
+                    if d.len() > n {
+                        d.select_nth_unstable_by(n - 1, order);
+                        d.truncate(n);
+                    }
+                    d.sort_by(order);
+                    let take: Vec<f32> = d.iter().map(|t| t.2).collect();
                     Some(mean(&take))
                 }
             })
@@ -361,7 +376,11 @@ impl EmbeddingGridMap {
 
     /// Per-cell scores for the current query (empty without a query).
     pub fn scores(&self) -> Vec<(Cell, f32)> {
-        self.query.as_ref().map(|q| self.scores_for(q)).unwrap_or_default()
+        match &self.query {
+            // The cached `score(query, emb)` of each cell: the same values `scores_for` computes.
+            Some(_) => self.cells.iter().map(|(c, e)| (*c, e.score)).collect(),
+            None => Vec::new(),
+        }
     }
 
     /// Per-cell scores for `query`, leaving the map's own query alone: one map answers many
@@ -413,7 +432,8 @@ impl EmbeddingGridMap {
     pub fn insert_cells(&mut self, cells: &[(Cell, Vec<f32>)]) {
         for (c, e) in cells {
             self.dim = Some(e.len());
-            self.cells.insert(*c, Entry { emb: e.clone(), writes: 1, weight: 1.0 });
+            let score = self.query.as_ref().map_or(f32::NAN, |q| score(q, e));
+            self.cells.insert(*c, Entry { emb: e.clone(), writes: 1, weight: 1.0, score });
         }
     }
 
@@ -533,6 +553,9 @@ impl Mapper for EmbeddingGridMap {
 impl Queryable for EmbeddingGridMap {
     fn set_query(&mut self, query: Query) -> Result<(), MapError> {
         self.check_query(&query)?;
+        for e in self.cells.values_mut() {
+            e.score = score(&query, &e.emb);
+        }
         self.query = Some(query);
         Ok(())
     }

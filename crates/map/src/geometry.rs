@@ -57,7 +57,8 @@ pub struct FrameGeometry {
     pub pose: CameraPose,
     /// The sensor.
     pub sensor: SensorSpec,
-    /// Valid points (depth in [min, max)), row-major pixel order.
+    /// Valid points (depth in [min, max)), row-major pixel order: every pixel's, or the sampled
+    /// ones' of [`FrameGeometry::strided`].
     pub points: Vec<FramePoint>,
     /// Per column: the farthest valid depth in metres, `max_depth` for no-return pixels, 0 when the
     /// column holds only invalid pixels.
@@ -68,9 +69,33 @@ pub struct FrameGeometry {
     pub no_return: usize,
 }
 
+impl SensorSpec {
+    /// The widest pixel step whose back-projected points still hit every map cell of `cell_m`
+    /// metres that a surface facing the camera covers within range: the largest `s ≥ 1` with
+    /// `s · max_depth / f ≤ cell_m` (`f` the focal length in pixels), i.e. neighbouring sampled
+    /// pixels at the farthest valid depth are at most one cell apart. 1 at 160×120 for 5 cm cells
+    /// (79° hfov, 5 m range), 3 at 640×480.
+    pub fn pixel_stride(&self, cell_m: f32) -> u32 {
+        let s = (cell_m * self.intrinsics.focal() / self.max_depth).floor();
+        if s.is_finite() && s >= 1.0 {
+            (s as u32).min(self.intrinsics.width.min(self.intrinsics.height))
+        } else {
+            1
+        }
+    }
+}
+
 impl FrameGeometry {
-    /// Back-projects `depth` (z-depth, metres) seen from `pose`.
+    /// Back-projects `depth` (z-depth, metres) seen from `pose`: every pixel.
     pub fn new(depth: &DepthF32, sensor: &SensorSpec, pose: CameraPose) -> Result<Self, MapError> {
+        Self::strided(depth, sensor, pose, 1)
+    }
+
+    /// Back-projects every `stride`-th pixel of every `stride`-th row (from the middle of the first
+    /// block, `stride / 2`); [`SensorSpec::pixel_stride`] picks a stride that loses no map cell.
+    /// `column_max_depth`, `invalid` and `no_return` still cover every pixel, so what depends only on
+    /// them (the explored area, the value map's cone) is the same at every stride.
+    pub fn strided(depth: &DepthF32, sensor: &SensorSpec, pose: CameraPose, stride: u32) -> Result<Self, MapError> {
         let k = sensor.intrinsics;
         if depth.width != k.width || depth.height != k.height || depth.data.len() != (k.width * k.height) as usize {
             return Err(MapError::Shape(format!(
@@ -81,14 +106,16 @@ impl FrameGeometry {
         if ![pose.x, pose.y, pose.z, pose.yaw, pose.pitch].iter().all(|v| v.is_finite()) {
             return Err(MapError::Shape(format!("non-finite camera pose {pose:?}")));
         }
+        let s = stride.max(1);
         let f = k.focal();
         let (cx, cy) = (k.width as f32 * 0.5, k.height as f32 * 0.5);
         let (sp, cp) = pose.pitch.sin_cos();
         let (sy, cyaw) = pose.yaw.sin_cos();
-        let mut points = Vec::with_capacity(depth.data.len());
+        let mut points = Vec::with_capacity(depth.data.len() / (s * s) as usize + k.width as usize);
         let mut column_max_depth = vec![0f32; k.width as usize];
         let (mut invalid, mut no_return) = (0, 0);
         for v in 0..k.height {
+            let row_sampled = v % s == s / 2;
             for u in 0..k.width {
                 let d = depth.data[(v * k.width + u) as usize];
                 if !d.is_finite() || d <= 0.0 || d < sensor.min_depth {
@@ -102,6 +129,9 @@ impl FrameGeometry {
                     continue;
                 }
                 *col = col.max(d);
+                if !(row_sampled && u % s == s / 2) {
+                    continue;
+                }
                 let right = (u as f32 + 0.5 - cx) * d / f;
                 let up = -(v as f32 + 0.5 - cy) * d / f;
                 let (fwd, left) = (d, -right);

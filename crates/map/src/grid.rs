@@ -55,7 +55,7 @@ impl GridSpec {
             return None;
         }
         let f = |v: f32| match self.centring {
-            Centring::Corner => (v / self.cell_m).floor(),
+            Centring::Corner => modnav_core::vector::floor(v / self.cell_m),
             Centring::Lattice => (v / self.cell_m).round(),
         };
         let (ix, iy) = (f(x) + self.origin_x as f32, f(y) + self.origin_y as f32);

@@ -80,6 +80,7 @@ pub struct ObstacleMap {
     explored: BitGrid,
     trajectory: Vec<(f32, f32)>,
     extent: Option<(Cell, Cell)>,
+    revision: u64,
 }
 
 fn grow(extent: &mut Option<(Cell, Cell)>, c: Cell, r: i32) {
@@ -103,7 +104,14 @@ impl ObstacleMap {
             explored: BitGrid::new(spec),
             trajectory: Vec::new(),
             extent: None,
+            revision: 0,
         }
+    }
+
+    /// Counts the updates that changed a cell of any layer: while it stays the same, so do the
+    /// layers and [`FrontierSource::frontiers`] (a policy keeps its last frontiers until it moves).
+    pub fn revision(&self) -> u64 {
+        self.revision
     }
 
     /// The configuration.
@@ -197,6 +205,9 @@ impl Mapper for ObstacleMap {
             }
         }
         stats.cells_written += self.reveal(geo);
+        if stats.cells_written > 0 {
+            self.revision += 1;
+        }
         self.trajectory.push((geo.pose.x, geo.pose.y));
         Ok(stats)
     }

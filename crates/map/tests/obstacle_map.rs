@@ -174,3 +174,69 @@ fn out_of_map_points_are_counted_not_wrapped() {
     let png = modnav_core::encode_png(&m.visualize_map());
     assert!(png.starts_with(b"\x89PNG"));
 }
+
+/// The pixel stride the exploration policies use at 640×480 (every 3rd pixel and row, by
+/// `SensorSpec::pixel_stride`) loses no 5 cm cell that matters: over a walk through a furnished
+/// room its obstacles are a subset of the every-pixel map's (its points are a subset), every
+/// every-pixel obstacle cell has a strided one within one cell, and the navigable and explored
+/// layers (what planning and frontiers use) differ in at most 2 % of the cells either marks.
+#[test]
+fn strided_back_projection_keeps_the_map() {
+    let s = sensor(640, 480, 79.0, 5.0);
+    // f = 320 / tan(39.5°) = 388.4 px; 0.05 · 388.4 / 5 = 3.88 → 3. At 160×120: 0.97 → 1.
+    assert_eq!(s.pixel_stride(0.05), 3);
+    assert_eq!(sensor(160, 120, 79.0, 5.0).pixel_stride(0.05), 1);
+    assert_eq!(sensor(640, 480, 79.0, 10.0).pixel_stride(0.05), 1);
+    let room = [
+        Box3 { min: [4.0, -3.0, 0.0], max: [4.2, 3.0, 2.5], class: 0 },
+        Box3 { min: [-2.2, -3.0, 0.0], max: [-2.0, 3.0, 2.5], class: 0 },
+        Box3 { min: [-2.0, 2.8, 0.0], max: [4.0, 3.0, 2.5], class: 0 },
+        Box3 { min: [-2.0, -3.0, 0.0], max: [4.0, -2.8, 2.5], class: 0 },
+        // A shelf, a thin pole and a table top at the band's height.
+        Box3 { min: [2.0, 1.2, 0.0], max: [2.4, 2.2, 1.8], class: 0 },
+        Box3 { min: [1.5, -0.62, 0.0], max: [1.53, -0.59, 2.0], class: 0 },
+        Box3 { min: [0.8, -2.0, 0.7], max: [1.6, -1.2, 0.75], class: 0 },
+    ];
+    let cfg = ObstacleMapConfig::vlfm_hm3d(s);
+    let (mut full, mut strided) = (ObstacleMap::new(cfg), ObstacleMap::new(cfg));
+    for (i, yaw) in [0.0f32, 0.7, 1.6, 2.9, -2.2, -0.9, 0.3].into_iter().enumerate() {
+        let pose = modnav_map::CameraPose::level(-0.5 + 0.3 * i as f32, 0.2 - 0.1 * i as f32, CAM_H, yaw);
+        let (d, _) = render(&s, &pose, &room, true, 100.0);
+        let img = rgb(&s);
+        let every = modnav_map::geometry::FrameGeometry::new(&d, &s, pose).unwrap();
+        let some = modnav_map::geometry::FrameGeometry::strided(&d, &s, pose, 3).unwrap();
+        assert!(some.points.len() * 8 < every.points.len(), "{} of {}", some.points.len(), every.points.len());
+        assert_eq!(
+            (some.column_max_depth.clone(), some.invalid, some.no_return),
+            (every.column_max_depth.clone(), every.invalid, every.no_return)
+        );
+        full.update_geometry(&img, &every, &Payload::None).unwrap();
+        strided.update_geometry(&img, &some, &Payload::None).unwrap();
+    }
+    let (a, b) = (set_cells(full.obstacles()), set_cells(strided.obstacles()));
+    assert!(b.is_subset(&a), "strided points are a subset of every pixel's");
+    assert!(a.len() > 800, "the walk must see the room: {} obstacle cells", a.len());
+    let missed: Vec<_> =
+        a.iter().filter(|(x, y)| !(-1..=1).any(|dx| (-1..=1).any(|dy| b.contains(&(x + dx, y + dy))))).collect();
+    assert!(
+        missed.is_empty(),
+        "{} of {} obstacle cells have no strided one beside them: {missed:?}",
+        missed.len(),
+        a.len()
+    );
+    for (name, p, q) in [
+        (
+            "not navigable",
+            full.navigable().clone().data.iter().map(|v| !v).collect::<Vec<_>>(),
+            strided.navigable().data.iter().map(|v| !v).collect::<Vec<_>>(),
+        ),
+        ("explored", full.explored().data.clone(), strided.explored().data.clone()),
+    ] {
+        let marked = p.iter().zip(&q).filter(|(x, y)| **x || **y).count();
+        let differ = p.iter().zip(&q).filter(|(x, y)| x != y).count();
+        assert!(marked > 2000, "{name}: {marked} cells");
+        assert!(differ * 50 <= marked, "{name}: {differ} of {marked} cells differ");
+        eprintln!("{name}: {differ} of {marked} cells differ");
+    }
+    eprintln!("obstacles: {} every pixel, {} strided", a.len(), b.len());
+}

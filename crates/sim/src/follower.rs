@@ -145,7 +145,68 @@ impl GridSpace {
     }
 
     /// Multi-source Dijkstra with octile steps; cells farther than `limit` stay infinite.
+    ///
+    /// A bucket queue one cell wide stands in for the binary heap (every step is at least one
+    /// cell, so a bucket's cells cannot improve each other; a cell improved after it was expanded,
+    /// possible only through float rounding at a bucket's edge, is expanded again). The result is
+    /// the minimum over paths of the float sum of their steps, as the heap's, bit for bit:
+    /// `bucket_queue_equals_binary_heap_dijkstra`.
     fn dijkstra(&self, seeds: &[usize], through_free_only: bool, limit: f32) -> Vec<f32> {
+        let mut d = vec![f32::INFINITY; self.free.len()];
+        // Entries: key bits, cell index, column, row (no division per expansion).
+        let mut buckets: Vec<Vec<(u32, u32, u32, u32)>> = vec![Vec::new()];
+        let bucket = |v: f32| (v / self.cell) as usize;
+        let w = self.width;
+        for &s in seeds {
+            d[s] = 0.0;
+            buckets[0].push((0f32.to_bits(), s as u32, (s % w) as u32, (s / w) as u32));
+        }
+        let (wi, hi) = (self.width as i64, self.height as i64);
+        let (straight, diagonal) = (self.cell, std::f32::consts::SQRT_2 * self.cell);
+        let mut b = 0;
+        while b < buckets.len() {
+            while let Some((dk, i, c, r)) = buckets[b].pop() {
+                let (di, i) = (f32::from_bits(dk), i as usize);
+                if di > d[i] {
+                    continue;
+                }
+                let (c, r) = (c as i64, r as i64);
+                for (dc, dr) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
+                    let (nc, nr) = (c + dc, r + dr);
+                    if nc < 0 || nr < 0 || nc >= wi || nr >= hi {
+                        continue;
+                    }
+                    let j = (nr * wi + nc) as usize;
+                    if through_free_only && !self.free[j] {
+                        continue;
+                    }
+                    // No corner cutting between two blocked cells.
+                    if through_free_only && dc != 0 && dr != 0 {
+                        let (a, bb) = ((r * wi + nc) as usize, (nr * wi + c) as usize);
+                        if !self.free[a] || !self.free[bb] {
+                            continue;
+                        }
+                    }
+                    let nd = di + if dc != 0 && dr != 0 { diagonal } else { straight };
+                    if nd < d[j] && nd <= limit {
+                        d[j] = nd;
+                        // Never below the current bucket: nd ≥ di and the bucket is monotone in it.
+                        let k = bucket(nd).max(b);
+                        if k >= buckets.len() {
+                            buckets.resize_with(k + 1, Vec::new);
+                        }
+                        buckets[k].push((nd.to_bits(), j as u32, nc as u32, nr as u32));
+                    }
+                }
+            }
+            b += 1;
+        }
+        d
+    }
+
+    /// The binary-heap Dijkstra [`GridSpace::dijkstra`] replaced: the oracle of its test.
+    #[cfg(test)]
+    fn dijkstra_heap(&self, seeds: &[usize], through_free_only: bool, limit: f32) -> Vec<f32> {
         use std::cmp::Reverse;
         let mut d = vec![f32::INFINITY; self.free.len()];
         let mut heap = std::collections::BinaryHeap::new();
@@ -169,7 +230,6 @@ impl GridSpace {
                 if through_free_only && !self.free[j] {
                     continue;
                 }
-                // No corner cutting between two blocked cells.
                 if through_free_only && dc != 0 && dr != 0 {
                     let (a, b) = ((r * w + nc) as usize, (nr * w + c) as usize);
                     if !self.free[a] || !self.free[b] {

@@ -239,3 +239,36 @@ fn bounded_clearance_equals_the_full_field() {
     }
     assert!(checked > 20, "the grid must have cells beyond the field: {checked}");
 }
+
+/// The bucket-queue Dijkstra gives, bit for bit, the binary heap's distances: goal fields through
+/// free cells only and clearance fields through everything with a cut-off, on random maps with
+/// cell sizes whose multiples round (0.05, 0.1, 0.07).
+#[test]
+fn bucket_queue_equals_binary_heap_dijkstra() {
+    let mut rng = modnav_core::Rng::new(31);
+    let mut compared = 0usize;
+    for trial in 0..24 {
+        let (w, h) = (20 + rng.below(120), 20 + rng.below(90));
+        let c = [0.05f32, 0.1, 0.07][trial % 3];
+        let mut free = vec![true; w * h];
+        for _ in 0..(5 + rng.below(30)) {
+            let (x, y, bw, bh) = (rng.below(w), rng.below(h), 1 + rng.below(12), 1 + rng.below(12));
+            for r in y..(y + bh).min(h) {
+                for col in x..(x + bw).min(w) {
+                    free[r * w + col] = false;
+                }
+            }
+        }
+        let g = GridSpace::new(free.clone(), w, h, c, Affine2::from_scale(Vec2::splat(1.0 / c)), &[]);
+        let seeds: Vec<usize> = (0..1 + rng.below(3)).map(|_| rng.below(w * h)).filter(|&i| free[i]).collect();
+        let blocked: Vec<usize> = (0..w * h).filter(|&i| !free[i]).collect();
+        for (s, through, limit) in [(&seeds, true, f32::INFINITY), (&blocked, false, 0.55), (&seeds, true, 1.3)] {
+            let (a, b) = (g.dijkstra(s, through, limit), g.dijkstra_heap(s, through, limit));
+            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert_eq!(x.to_bits(), y.to_bits(), "trial {trial} cell {i}: {x} vs {y}");
+            }
+            compared += a.iter().filter(|v| v.is_finite() && **v > 0.0).count();
+        }
+    }
+    assert!(compared > 50_000, "too few finite distances compared: {compared}");
+}

@@ -87,6 +87,11 @@ pub enum BenchCommand {
         /// the table's last column).
         #[arg(long, default_value = "none")]
         video: modnav_eval::media::VideoChoice,
+        /// Rounds of `--policy` runs, interleaved (every policy at a resolution, then again): each
+        /// figure is the median over rounds, "× oracle" the median of the rounds' ratios (the
+        /// policies of one round run back to back, so a machine's drift moves both).
+        #[arg(long, default_value_t = 1)]
+        rounds: usize,
     },
     /// Embeddings per second for each encoder at batch 1 and 16, and retrieval time from the cache
     /// for 15 images.
@@ -129,10 +134,10 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             bench_nav(scenes, queries, goals, objectnav, fidelity)
         }
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
-        BenchCommand::Sim { episodes, policy, resolutions, workers, json, video } if !policy.is_empty() => {
+        BenchCommand::Sim { episodes, policy, resolutions, workers, json, video, rounds } if !policy.is_empty() => {
             let res =
                 resolutions.iter().map(|r| modnav_eval::options::parse_resolution(r)).collect::<Result<Vec<_>, _>>()?;
-            let rows = modnav_eval::bench::policies(&policy, &res, episodes, workers, video)?;
+            let rows = modnav_eval::bench::policies(&policy, &res, episodes, workers, video, rounds)?;
             if json {
                 for r in &rows {
                     println!("{}", serde_json::to_string(r)?);

@@ -213,20 +213,45 @@ pub struct PolicyRow {
     pub video: crate::media::VideoChoice,
     /// Episode pictures and video frames, ms/step (not in the cost above).
     pub media_ms: f64,
+    /// Rounds measured (the figures above are their medians).
+    pub rounds: usize,
+    /// The cost excluding the encoder in each round, ms/step.
+    pub cost_ms_rounds: Vec<f64>,
+}
+
+/// The median of `v` (the mean of the middle two for an even count; NaN when empty).
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    match s.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => s[n / 2],
+        n => (s[n / 2 - 1] + s[n / 2]) / 2.0,
+    }
+}
+
+impl PolicyRow {
+    /// This row's cost over `oracle`'s: the median of the per-round ratios.
+    pub fn ratio_to(&self, oracle: &PolicyRow) -> f64 {
+        let r: Vec<f64> = self.cost_ms_rounds.iter().zip(&oracle.cost_ms_rounds).map(|(a, b)| a / b).collect();
+        median(&r)
+    }
 }
 
 /// Runs each of `policies` at each of `resolutions` on the same `episodes` episodes of a dataset
 /// built from two generated apartments (seeds 41, 42), with wgpu sensors and `workers` workers,
-/// writing videos of the episodes `video` names.
+/// writing videos of the episodes `video` names; `rounds` times, interleaved, each figure the median
+/// over rounds.
 pub fn policies(
     policies: &[PolicyKind],
     resolutions: &[(u32, u32)],
     episodes: usize,
     workers: usize,
     video: crate::media::VideoChoice,
+    rounds: usize,
 ) -> Result<Vec<PolicyRow>, EvalError> {
     let dir = scratch("modnav-bench-policy")?;
-    let result = policies_in(&dir, policies, resolutions, episodes, workers, video);
+    let result = policies_in(&dir, policies, resolutions, episodes, workers, video, rounds.max(1));
     let _ = std::fs::remove_dir_all(&dir);
     result
 }
@@ -238,6 +263,7 @@ fn policies_in(
     episodes: usize,
     workers: usize,
     video: crate::media::VideoChoice,
+    rounds: usize,
 ) -> Result<Vec<PolicyRow>, EvalError> {
     apartments(dir)?;
     let cache = dir.join("cache");
@@ -247,51 +273,80 @@ fn policies_in(
     o.workers = workers;
     o.cache = cache.clone();
     build(&o, &|_| {})?;
-    let mut rows = Vec::new();
-    for &(w, h) in resolutions {
-        for &p in policies {
-            let run_dir = dir.join(format!("run_{}_{w}x{h}", p.name()));
-            let mut o = RunOptions::new(dir.join("ds/val.json.gz"), dir.join("scenes"), run_dir);
-            (o.policy, o.workers, o.limit, o.cache, o.video) = (p, workers, Some(episodes), cache.clone(), video);
-            let (s, secs) = timed_run(o, (w, h))?;
-            let t = &s.time;
-            rows.push(PolicyRow {
-                policy: p.name(),
-                width: w,
-                height: h,
-                workers,
-                episodes: s.overall.episodes,
-                steps_per_s: t.steps as f64 / secs,
-                render_ms: t.sim_ms,
-                encode_ms: t.encode_ms,
-                maps_ms: t.map_ms,
-                plan_ms: t.plan_ms,
-                cost_ms_excl_encoder: t.sim_ms + t.policy_ms - t.encode_ms,
-                video,
-                media_ms: t.media_ms,
-            });
+    let mut rows: Vec<Vec<PolicyRow>> = Vec::new();
+    for round in 0..rounds {
+        for &(w, h) in resolutions {
+            for (i, &p) in policies.iter().enumerate() {
+                let run_dir = dir.join(format!("run_{}_{w}x{h}_{round}", p.name()));
+                let mut o = RunOptions::new(dir.join("ds/val.json.gz"), dir.join("scenes"), run_dir.clone());
+                (o.policy, o.workers, o.limit, o.cache, o.video) = (p, workers, Some(episodes), cache.clone(), video);
+                let (s, secs) = timed_run(o, (w, h))?;
+                let _ = std::fs::remove_dir_all(&run_dir);
+                let t = &s.time;
+                let cost = t.sim_ms + t.policy_ms - t.encode_ms;
+                let row = PolicyRow {
+                    policy: p.name(),
+                    width: w,
+                    height: h,
+                    workers,
+                    episodes: s.overall.episodes,
+                    steps_per_s: t.steps as f64 / secs,
+                    render_ms: t.sim_ms,
+                    encode_ms: t.encode_ms,
+                    maps_ms: t.map_ms,
+                    plan_ms: t.plan_ms,
+                    cost_ms_excl_encoder: cost,
+                    video,
+                    media_ms: t.media_ms,
+                    rounds: 1,
+                    cost_ms_rounds: vec![cost],
+                };
+                let slot = resolutions.iter().position(|r| *r == (w, h)).unwrap_or(0) * policies.len() + i;
+                if round == 0 {
+                    rows.push(vec![row]);
+                } else {
+                    rows[slot].push(row);
+                }
+            }
         }
     }
-    Ok(rows)
+    Ok(rows
+        .into_iter()
+        .map(|rs| {
+            let m = |f: fn(&PolicyRow) -> f64| median(&rs.iter().map(f).collect::<Vec<_>>());
+            PolicyRow {
+                steps_per_s: m(|r| r.steps_per_s),
+                render_ms: m(|r| r.render_ms),
+                encode_ms: m(|r| r.encode_ms),
+                maps_ms: m(|r| r.maps_ms),
+                plan_ms: m(|r| r.plan_ms),
+                cost_ms_excl_encoder: m(|r| r.cost_ms_excl_encoder),
+                media_ms: m(|r| r.media_ms),
+                rounds: rs.len(),
+                cost_ms_rounds: rs.iter().map(|r| r.cost_ms_excl_encoder).collect(),
+                ..rs[0].clone()
+            }
+        })
+        .collect())
 }
 
 /// The table of [`policies`], with each policy's cost relative to the oracle's at the same
 /// resolution (when the oracle was measured).
 pub fn policies_markdown(rows: &[PolicyRow]) -> String {
     let mut s = String::from(
-        "| policy | resolution | workers | episodes | steps/s | render ms/step | encode | maps | plan | cost excl. encoder ms/step | × oracle | video | video ms/step |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n",
+        "| policy | resolution | workers | episodes | rounds | steps/s | render ms/step | encode | maps | plan | cost excl. encoder ms/step | × oracle | video | video ms/step |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n",
     );
     for r in rows {
         let oracle = rows.iter().find(|o| o.policy == "oracle" && o.width == r.width && o.height == r.height);
-        let ratio =
-            oracle.map_or("–".to_string(), |o| format!("{:.2}", r.cost_ms_excl_encoder / o.cost_ms_excl_encoder));
+        let ratio = oracle.map_or("–".to_string(), |o| format!("{:.2}", r.ratio_to(o)));
         s += &format!(
-            "| {} | {}×{} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {} | {:.2} |\n",
+            "| {} | {}×{} | {} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {} | {:.2} |\n",
             r.policy,
             r.width,
             r.height,
             r.workers,
             r.episodes,
+            r.rounds,
             r.steps_per_s,
             r.render_ms,
             r.encode_ms,
@@ -304,4 +359,43 @@ pub fn policies_markdown(rows: &[PolicyRow]) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(policy: &'static str, costs: &[f64]) -> PolicyRow {
+        PolicyRow {
+            policy,
+            width: 160,
+            height: 120,
+            workers: 2,
+            episodes: 6,
+            steps_per_s: 1.0,
+            render_ms: 0.0,
+            encode_ms: 0.0,
+            maps_ms: 0.0,
+            plan_ms: 0.0,
+            cost_ms_excl_encoder: median(costs),
+            video: crate::media::VideoChoice::None,
+            media_ms: 0.0,
+            rounds: costs.len(),
+            cost_ms_rounds: costs.to_vec(),
+        }
+    }
+
+    #[test]
+    fn medians_and_paired_ratios_by_hand() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert!(median(&[]).is_nan());
+        // Rounds 1–3: ratios 4/2 = 2, 3/3 = 1, 6/4 = 1.5 → median 1.5; the ratio of the median
+        // costs (4/3 = 1.33) would pair different rounds.
+        let (o, p) = (row("oracle", &[2.0, 3.0, 4.0]), row("imprint", &[4.0, 3.0, 6.0]));
+        assert_eq!(p.ratio_to(&o), 1.5);
+        let table = policies_markdown(&[o, p]);
+        assert!(table.contains("| imprint | 160×120 | 2 | 6 | 3 |"), "{table}");
+        assert!(table.contains("| 1.50 |"), "{table}");
+    }
 }

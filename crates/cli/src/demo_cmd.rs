@@ -10,9 +10,10 @@ use std::path::PathBuf;
 /// `modnav demo` arguments.
 #[derive(Args)]
 pub struct DemoArgs {
-    /// Output folder (scenes, dataset, runs, tables.md, similarity.png); kept parts are reused.
-    #[arg(long, default_value = "out/demo")]
-    out: PathBuf,
+    /// Output folder (scenes, dataset, runs, tables.md, similarity.png); kept parts are reused
+    /// [default: out/demo, with --full out/full].
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Encoder: `conse` (the default: the ConSE text–image surrogate the set-up step installs, so the demo runs text, image and both queries), `appearance` (built in, no files, image queries only), `efficientnet` (installed by the set-up step) or a model.toml.
     #[arg(long, default_value = "conse")]
     encoder: String,
@@ -28,9 +29,9 @@ pub struct DemoArgs {
     /// Step limit per episode.
     #[arg(long, default_value_t = 500)]
     max_steps: u32,
-    /// Episode videos: of the `failures` (default), `all` or `none`.
-    #[arg(long, default_value = "failures")]
-    video: modnav_eval::media::VideoChoice,
+    /// Episode videos: of the `failures` (default; `none` with `--full`), `all` or `none`.
+    #[arg(long)]
+    video: Option<modnav_eval::media::VideoChoice>,
     /// Query images: `catalog` (held-out models, never the goal), `catalog-self` (the goal's own
     /// model: an upper bound), `web` or a folder DIR/<query>/ (as `modnav eval --retrieval`).
     #[arg(long, default_value = "catalog")]
@@ -44,15 +45,30 @@ pub struct DemoArgs {
     /// Replay the retrieval cache only (no network).
     #[arg(long)]
     offline: bool,
+    /// The thesis-sized evaluation instead: eight generated apartments (1–2 floors), at least 700
+    /// long-tail episodes, every episode of every run (default output folder `out/full`, no
+    /// videos unless `--video` says so; `--episodes` is ignored).
+    #[arg(long)]
+    full: bool,
+    /// Only these runs (comma-separated names, e.g. `oracle,imprint-image`; default: all of
+    /// oracle, frontier, random, imprint-<mode>, imprint-static-<mode>).
+    #[arg(long, value_delimiter = ',')]
+    policies: Vec<String>,
 }
 
 /// Runs the demo and prints its tables.
 pub fn run(a: DemoArgs) -> Result<()> {
-    let mut o = DemoOptions::new(a.out.clone());
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(if a.full { "out/full" } else { "out/demo" }));
+    let mut o = if a.full { modnav_eval::demo::full(out.clone()) } else { DemoOptions::new(out.clone()) };
     o.workers = a.workers;
-    o.episodes = a.episodes;
+    if !a.full {
+        o.episodes = a.episodes;
+    }
     o.max_steps = a.max_steps;
-    o.video = a.video;
+    if let Some(v) = a.video {
+        o.video = v;
+    }
+    o.only = a.policies.clone();
     (o.width, o.height) = parse_resolution(&a.resolution)?;
     o.encoder = EncoderChoice::from_name(&a.encoder)?;
     o.retrieval = modnav_eval::options::RetrievalChoice::from_name(&a.retrieval);
@@ -83,9 +99,9 @@ pub fn run(a: DemoArgs) -> Result<()> {
         "\n{} runs in {:.0} s; tables: {}, similarity map: {}, episodes (pictures, videos): {}/runs/*/episodes.html",
         report.runs.len(),
         t0.elapsed().as_secs_f64(),
-        a.out.join("tables.md").display(),
-        a.out.join("similarity.png").display(),
-        a.out.display()
+        out.join("tables.md").display(),
+        out.join("similarity.png").display(),
+        out.display()
     );
     Ok(())
 }

@@ -48,7 +48,32 @@ pub struct DemoOptions {
     pub retrieval: RetrievalChoice,
     /// The web search of `retrieval = web`.
     pub web: crate::options::WebOptions,
+    /// The generated apartments: (seed, floors, rooms per floor).
+    pub apartments: Vec<(u64, u32, u32)>,
+    /// Episodes per long-tail object in the dataset.
+    pub episodes_per_object: usize,
+    /// Only these runs (names under `OUT/runs/`, e.g. `oracle`, `imprint-image`); all when empty.
+    pub only: Vec<String>,
+    /// Fail when the dataset holds fewer episodes than this.
+    pub min_episodes: usize,
 }
+
+/// The thesis-sized evaluation of `modnav demo --full`: eight generated apartments (seeds
+/// 101–108; the even seeds have two floors), four rooms per floor, two episodes per long-tail
+/// object, every episode evaluated (no stride): at least as many episodes as the thesis' Table 7.6
+/// (700 of HSSD-rare); the demo fails rather than run fewer than [`FULL_MIN_EPISODES`].
+pub fn full(out: PathBuf) -> DemoOptions {
+    let mut o = DemoOptions::new(out);
+    o.apartments = (101..=108).map(|s| (s, if s % 2 == 0 { 2 } else { 1 }, 4)).collect();
+    o.episodes_per_object = 2;
+    o.episodes = usize::MAX;
+    o.min_episodes = FULL_MIN_EPISODES;
+    o.video = crate::media::VideoChoice::None;
+    o
+}
+
+/// The fewest episodes `modnav demo --full` runs.
+pub const FULL_MIN_EPISODES: usize = 700;
 
 impl DemoOptions {
     /// The embedded default for `out`: appearance encoder, 2 workers, ~24 episodes, 160×120.
@@ -65,6 +90,10 @@ impl DemoOptions {
             video: crate::media::VideoChoice::Failures,
             retrieval: RetrievalChoice::Catalog,
             web: Default::default(),
+            apartments: vec![(1, 1, 4), (2, 1, 4)],
+            episodes_per_object: 1,
+            only: Vec::new(),
+            min_episodes: 0,
         }
     }
 }
@@ -98,14 +127,11 @@ pub type DemoProgress<'a> = &'a (dyn Fn(&str, &Progress) + Sync);
 pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoReport, EvalError> {
     let synth = opts.out.join("synth");
     let cache = opts.out.join("cache");
-    for seed in [1u64, 2] {
+    for &(seed, floors, rooms) in &opts.apartments {
         let si = synth.join("scenes").join(format!("synth_{seed}.scene_instance.json"));
         if !si.is_file() {
             progress(&format!("generating scene synth_{seed}"), &Progress::default());
-            modnav_scene::synth::generate(
-                &modnav_scene::synth::GenOptions { seed, rooms: 4, floors: 1, detail: 1 },
-                &synth,
-            )
+            modnav_scene::synth::generate(&modnav_scene::synth::GenOptions { seed, rooms, floors, detail: 1 }, &synth)
             .map_err(|source| EvalError::Scene { scene: format!("synth_{seed}"), source })?;
         }
     }
@@ -120,9 +146,17 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         b.resume = true;
         b.los = modnav_dataset::builder::Los::Raycast;
         b.cache = cache.clone();
+        b.episodes_per_object = opts.episodes_per_object;
         modnav_dataset::builder::build(&b, &|_| {})?;
     }
     let total = modnav_dataset::ObjectNavDataset::load(&split)?.episodes().len();
+    if total < opts.min_episodes {
+        return Err(EvalError::Demo(format!(
+            "{}: {total} episodes, this evaluation needs at least {}",
+            split.display(),
+            opts.min_episodes
+        )));
+    }
     let stride = total.div_ceil(opts.episodes.max(1)).max(1);
     let supports_text = opts.encoder.supports_text();
     let modes: Vec<QueryMode> =
@@ -139,6 +173,11 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
     for m in &modes {
         plan.push((format!("imprint-static-{}", crate::explore::mode_key(*m)), PolicyKind::ImprintStatic, Some(*m)));
     }
+    if let Some(bad) = opts.only.iter().find(|n| !plan.iter().any(|p| &p.0 == *n)) {
+        let names: Vec<&str> = plan.iter().map(|p| p.0.as_str()).collect();
+        return Err(EvalError::Demo(format!("--policies: no run `{bad}` (expected one of {})", names.join(", "))));
+    }
+    plan.retain(|p| opts.only.is_empty() || opts.only.contains(&p.0));
     let mut runs = Vec::new();
     for (name, policy, mode) in plan {
         let mut o = RunOptions::new(split.clone(), synth.clone(), opts.out.join("runs").join(&name));

@@ -145,6 +145,9 @@ pub enum EvalError {
     /// An error shared by every episode that needed the same thing (a scene, a scene map).
     #[error("{0}")]
     Shared(Arc<EvalError>),
+    /// `modnav demo` was asked for what it cannot run (an unknown run name, too few episodes).
+    #[error("{0}")]
+    Demo(String),
 }
 
 impl From<modnav_core::FileError> for EvalError {

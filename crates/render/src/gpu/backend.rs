@@ -5,7 +5,9 @@ use crate::RenderError;
 /// Which graphics backend to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Backend {
-    /// Any: a GPU if there is one, else Mesa's software Vulkan (lavapipe) or GL (llvmpipe).
+    /// The fastest working adapter: a GPU through Vulkan if there is one; on machines without one,
+    /// Mesa's llvmpipe through GL (1.3–2× lavapipe's frame rate on the sensor benchmarks), else
+    /// lavapipe.
     Auto,
     /// Vulkan only (lavapipe on machines without a GPU).
     Vulkan,
@@ -54,32 +56,62 @@ pub(super) struct Device {
     pub queue: wgpu::Queue,
 }
 
+/// What `Auto` resolved to in this process (probed once).
+static AUTO: std::sync::OnceLock<wgpu::Backends> = std::sync::OnceLock::new();
+
+/// An adapter on `backends`, or why there is none.
+fn adapter_on(backends: wgpu::Backends) -> Result<wgpu::Adapter, String> {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = backends;
+    let instance = wgpu::Instance::new(desc);
+    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::HighPerformance,
+        force_fallback_adapter: false,
+        compatible_surface: None,
+        apply_limit_buckets: false,
+    }))
+    .map_err(|e| format!("{backends:?}: {e}"))
+}
+
+/// `Auto`'s choice: Vulkan when it has a GPU (not a CPU adapter), else GL when it opens an adapter
+/// (llvmpipe on CPU-only machines, faster than lavapipe), else Vulkan (lavapipe), else GL.
+fn resolve_auto() -> wgpu::Backends {
+    *AUTO.get_or_init(|| {
+        let vulkan = adapter_on(wgpu::Backends::VULKAN).ok();
+        let gpu = vulkan.as_ref().is_some_and(|a| a.get_info().device_type != wgpu::DeviceType::Cpu);
+        drop(vulkan);
+        if gpu {
+            wgpu::Backends::VULKAN
+        } else if adapter_on(wgpu::Backends::GL).is_ok() {
+            wgpu::Backends::GL
+        } else {
+            wgpu::Backends::VULKAN
+        }
+    })
+}
+
 /// Opens a device on `backend`. Without any adapter, the error names `mesa-vulkan-drivers`.
 pub(super) fn open(backend: Backend) -> Result<Device, RenderError> {
-    // Auto tries Vulkan (a GPU, else lavapipe) first and GL only when Vulkan has no adapter:
-    // initialising EGL next to Vulkan for nothing logs errors and has crashed Mesa at exit.
-    let order: &[wgpu::Backends] = match backend {
-        Backend::Auto => &[wgpu::Backends::VULKAN, wgpu::Backends::GL],
-        Backend::Vulkan => &[wgpu::Backends::VULKAN],
-        Backend::Gl => &[wgpu::Backends::GL],
+    // Both backends may be loaded in one process (Auto probes Vulkan, then opens GL): safe since
+    // device use holds the exit gate (`exit_gate`: the crash at exit was Mesa's GL teardown under
+    // a thread still rendering, not the two drivers side by side).
+    let order: Vec<wgpu::Backends> = match backend {
+        Backend::Auto => {
+            let first = resolve_auto();
+            vec![first, if first == wgpu::Backends::GL { wgpu::Backends::VULKAN } else { wgpu::Backends::GL }]
+        }
+        Backend::Vulkan => vec![wgpu::Backends::VULKAN],
+        Backend::Gl => vec![wgpu::Backends::GL],
     };
     let mut last = String::from("no backend tried");
     let mut found = None;
-    for &backends in order {
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-        desc.backends = backends;
-        let instance = wgpu::Instance::new(desc);
-        match pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            apply_limit_buckets: false,
-        })) {
+    for backends in order {
+        match adapter_on(backends) {
             Ok(a) => {
                 found = Some(a);
                 break;
             }
-            Err(e) => last = format!("{backends:?}: {e}"),
+            Err(e) => last = e,
         }
     }
     let adapter = found.ok_or_else(|| {

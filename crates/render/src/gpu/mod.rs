@@ -7,10 +7,13 @@
 //! * [`cull`] — frustum culling and nearest-first draw order.
 //! * [`upload`] — [`GpuScene`]: buffers, mipmapped textures, materials.
 //! * [`draw`] — the passes, copies and readback of one submission.
+//! * `exit_gate` — every device use holds a shared gate that process exit closes (Mesa's GL
+//!   teardown at exit crashed threads still rendering).
 
 pub mod backend;
 pub mod cull;
 pub mod draw;
+mod exit_gate;
 pub mod frame;
 pub mod pipelines;
 pub mod upload;
@@ -29,10 +32,15 @@ pub const MAX_BATCH: usize = 16;
 
 /// The renderer: a device, the sensor pipelines and reusable targets.
 pub struct Renderer {
+    /// The adapter in use, e.g. `Gl Cpu 'llvmpipe (LLVM 15.0.6, 256 bits)'`.
+    pub adapter: String,
+    inner: exit_gate::Gated<Inner>,
+}
+
+/// The device and everything made on it (dropped under the exit gate).
+struct Inner {
     device: wgpu::Device,
     queue: wgpu::Queue,
-    /// The adapter in use, e.g. `Vulkan Cpu 'llvmpipe (LLVM 15.0.6, 256 bits)'`.
-    pub adapter: String,
     pipelines: Pipelines,
     camera_buf: wgpu::Buffer,
     camera_bg: wgpu::BindGroup,
@@ -55,7 +63,9 @@ impl Renderer {
 
     /// Opens a device on `backend`. Without any adapter, the error names `mesa-vulkan-drivers`.
     pub fn new(backend: Backend) -> Result<Self, RenderError> {
+        let _g = exit_gate::enter();
         let d = backend::open(backend)?;
+        exit_gate::arm();
         let renderable = |f: wgpu::TextureFormat| {
             d.adapter.get_texture_format_features(f).allowed_usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
         };
@@ -92,33 +102,36 @@ impl Renderer {
             ..Default::default()
         });
         Ok(Self {
-            device: d.device,
-            queue: d.queue,
             adapter: d.name,
-            pipelines,
+            inner: exit_gate::Gated::new(Inner {
+                device: d.device,
+                queue: d.queue,
+                pipelines,
             camera_buf,
             camera_bg,
             camera_stride,
             scratch: Default::default(),
             sampler,
-            targets: None,
-            unlit: false,
-            order: Vec::new(),
+                targets: None,
+                unlit: false,
+                order: Vec::new(),
+            }),
         })
     }
 
     /// Draw texture × base colour only, without lighting (for colour tests).
     pub fn set_unlit(&mut self, unlit: bool) {
-        self.unlit = unlit;
+        self.inner.unlit = unlit;
     }
 
     /// Uploads a scene once: vertices, indices, textures and materials.
     pub fn upload(&self, scene: &modnav_scene::Scene) -> GpuScene {
+        let _g = exit_gate::enter();
         upload::Uploader {
-            device: &self.device,
-            queue: &self.queue,
-            material_layout: &self.pipelines.material_layout,
-            sampler: &self.sampler,
+            device: &self.inner.device,
+            queue: &self.inner.queue,
+            material_layout: &self.inner.pipelines.material_layout,
+            sampler: &self.inner.sampler,
         }
         .scene(scene)
     }
@@ -165,13 +178,16 @@ impl Renderer {
         sensors: Sensors,
         frames: &mut Vec<Frame>,
     ) -> Result<(), RenderError> {
+        let _g = exit_gate::enter();
         frames.truncate(poses.len());
         for (c, chunk) in poses.chunks(MAX_BATCH).enumerate() {
-            self.render_chunk(scene, chunk, k, sensors, frames, c * MAX_BATCH)?;
+            self.inner.render_chunk(scene, chunk, k, sensors, frames, c * MAX_BATCH)?;
         }
         Ok(())
     }
+}
 
+impl Inner {
     /// One submission of at most [`MAX_BATCH`] poses into `out[first..]`.
     fn render_chunk(
         &mut self,

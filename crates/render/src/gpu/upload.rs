@@ -14,8 +14,18 @@ pub(super) struct Draw {
     pub max: glam::Vec3,
 }
 
-/// A scene uploaded to the GPU.
-pub struct GpuScene {
+/// A scene uploaded to the GPU (its buffers are released under the exit gate).
+pub struct GpuScene(pub(super) super::exit_gate::Gated<SceneBuffers>);
+
+impl std::ops::Deref for GpuScene {
+    type Target = SceneBuffers;
+    fn deref(&self) -> &SceneBuffers {
+        &self.0
+    }
+}
+
+/// What [`GpuScene`] holds on the device.
+pub struct SceneBuffers {
     pub(super) vertices: wgpu::Buffer,
     pub(super) indices: wgpu::Buffer,
     pub(super) draws: Vec<Draw>,
@@ -114,7 +124,7 @@ impl Uploader<'_> {
         let mut variants = variant.clone();
         variants.sort_unstable();
         variants.dedup();
-        GpuScene { vertices: vbuf, indices: ibuf, draws, materials, variant, variants }
+        GpuScene(super::exit_gate::Gated::new(SceneBuffers { vertices: vbuf, indices: ibuf, draws, materials, variant, variants }))
     }
 
     fn texture(&self, t: &modnav_scene::Texture) -> wgpu::TextureView {

@@ -56,8 +56,10 @@ pub enum DatasetCommand {
         /// Contact sheet of RGB frames from up to 12 accepted view points.
         #[arg(long)]
         sheet: Option<PathBuf>,
-        /// Depth backend of the line-of-sight test.
-        #[arg(long, default_value = "gpu")]
+        /// Depth backend of the line-of-sight test: `raycast` (the default and the fastest: parry3d
+        /// rays through the ≤ 14 projected pixels only, ~25× the candidates/s of a rendered depth
+        /// image on a CPU-only machine) or `gpu` (wgpu depth images).
+        #[arg(long, default_value = "raycast")]
         los: Los,
         /// Navmesh cache folder.
         #[arg(long)]
@@ -92,8 +94,10 @@ pub enum DatasetCommand {
         /// Geodesic start → view point range, metres: MIN,MAX.
         #[arg(long, default_value = "3,10")]
         geodesic: String,
-        /// Depth backend of the line-of-sight test.
-        #[arg(long, default_value = "gpu")]
+        /// Depth backend of the line-of-sight test: `raycast` (the default and the fastest: parry3d
+        /// rays through the ≤ 14 projected pixels only, ~25× the candidates/s of a rendered depth
+        /// image on a CPU-only machine) or `gpu` (wgpu depth images).
+        #[arg(long, default_value = "raycast")]
         los: Los,
         /// Spacing of boundary points and of candidates along each radial line, metres.
         #[arg(long)]

@@ -101,7 +101,7 @@ impl BuildOptions {
             max_start_tries: 500,
             viewpoints: ViewPointConfig::default(),
             nav: NavSettings::objectnav(),
-            los: Los::Gpu,
+            los: Los::Raycast,
             cache: modnav_nav::io::default_cache_dir(),
         }
     }

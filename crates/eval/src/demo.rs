@@ -59,12 +59,12 @@ pub struct DemoOptions {
 }
 
 /// The thesis-sized evaluation of `modnav demo --full`: eight generated apartments (seeds
-/// 101–108; the even seeds have two floors), four rooms per floor, two episodes per long-tail
+/// 201–208, disjoint from the demo's 1–2 and the calibration split's 101–102; the even seeds have two floors), four rooms per floor, two episodes per long-tail
 /// object, every episode evaluated (no stride): at least as many episodes as the thesis' Table 7.6
 /// (700 of HSSD-rare); the demo fails rather than run fewer than [`FULL_MIN_EPISODES`].
 pub fn full(out: PathBuf) -> DemoOptions {
     let mut o = DemoOptions::new(out);
-    o.apartments = (101..=108).map(|s| (s, if s % 2 == 0 { 2 } else { 1 }, 4)).collect();
+    o.apartments = (201..=208).map(|s| (s, if s % 2 == 0 { 2 } else { 1 }, 4)).collect();
     o.episodes_per_object = 2;
     o.episodes = usize::MAX;
     o.min_episodes = FULL_MIN_EPISODES;
@@ -125,6 +125,7 @@ pub type DemoProgress<'a> = &'a (dyn Fn(&str, &Progress) + Sync);
 
 /// Runs the demo.
 pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoReport, EvalError> {
+    let plan = plan(opts)?;
     let synth = opts.out.join("synth");
     let cache = opts.out.join("cache");
     for &(seed, floors, rooms) in &opts.apartments {
@@ -132,7 +133,7 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         if !si.is_file() {
             progress(&format!("generating scene synth_{seed}"), &Progress::default());
             modnav_scene::synth::generate(&modnav_scene::synth::GenOptions { seed, rooms, floors, detail: 1 }, &synth)
-            .map_err(|source| EvalError::Scene { scene: format!("synth_{seed}"), source })?;
+                .map_err(|source| EvalError::Scene { scene: format!("synth_{seed}"), source })?;
         }
     }
     let ds_dir = opts.out.join("dataset");
@@ -144,7 +145,6 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         b.seed = opts.seed;
         b.workers = opts.workers;
         b.resume = true;
-        b.los = modnav_dataset::builder::Los::Raycast;
         b.cache = cache.clone();
         b.episodes_per_object = opts.episodes_per_object;
         modnav_dataset::builder::build(&b, &|_| {})?;
@@ -158,26 +158,6 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         )));
     }
     let stride = total.div_ceil(opts.episodes.max(1)).max(1);
-    let supports_text = opts.encoder.supports_text();
-    let modes: Vec<QueryMode> =
-        if supports_text { vec![QueryMode::Text, QueryMode::Image, QueryMode::Both] } else { vec![QueryMode::Image] };
-    let mut plan: Vec<(String, PolicyKind, Option<QueryMode>)> = vec![
-        ("oracle".into(), PolicyKind::Oracle, None),
-        // VLFM's text prompt where the encoder has a text tower, else image–frame similarity.
-        ("frontier".into(), PolicyKind::Frontier, supports_text.then_some(QueryMode::Text)),
-        ("random".into(), PolicyKind::Random, Some(QueryMode::Image)),
-    ];
-    for m in &modes {
-        plan.push((format!("imprint-{}", crate::explore::mode_key(*m)), PolicyKind::Imprint, Some(*m)));
-    }
-    for m in &modes {
-        plan.push((format!("imprint-static-{}", crate::explore::mode_key(*m)), PolicyKind::ImprintStatic, Some(*m)));
-    }
-    if let Some(bad) = opts.only.iter().find(|n| !plan.iter().any(|p| &p.0 == *n)) {
-        let names: Vec<&str> = plan.iter().map(|p| p.0.as_str()).collect();
-        return Err(EvalError::Demo(format!("--policies: no run `{bad}` (expected one of {})", names.join(", "))));
-    }
-    plan.retain(|p| opts.only.is_empty() || opts.only.contains(&p.0));
     let mut runs = Vec::new();
     for (name, policy, mode) in plan {
         let mut o = RunOptions::new(split.clone(), synth.clone(), opts.out.join("runs").join(&name));
@@ -222,6 +202,33 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         }
     }
     Ok(DemoReport { runs, tables })
+}
+
+/// The demo's runs, in order: (folder name under `OUT/runs/`, policy, query mode), filtered by
+/// `opts.only` (an unknown name is an error listing the valid ones).
+pub fn plan(opts: &DemoOptions) -> Result<Vec<(String, PolicyKind, Option<QueryMode>)>, EvalError> {
+    // The encoder choice alone says whether it has a text tower (no model is loaded here).
+    let supports_text = opts.encoder.supports_text();
+    let modes: Vec<QueryMode> =
+        if supports_text { vec![QueryMode::Text, QueryMode::Image, QueryMode::Both] } else { vec![QueryMode::Image] };
+    let mut plan: Vec<(String, PolicyKind, Option<QueryMode>)> = vec![
+        ("oracle".into(), PolicyKind::Oracle, None),
+        // VLFM's text prompt where the encoder has a text tower, else image–frame similarity.
+        ("frontier".into(), PolicyKind::Frontier, supports_text.then_some(QueryMode::Text)),
+        ("random".into(), PolicyKind::Random, Some(QueryMode::Image)),
+    ];
+    for m in &modes {
+        plan.push((format!("imprint-{}", crate::explore::mode_key(*m)), PolicyKind::Imprint, Some(*m)));
+    }
+    for m in &modes {
+        plan.push((format!("imprint-static-{}", crate::explore::mode_key(*m)), PolicyKind::ImprintStatic, Some(*m)));
+    }
+    if let Some(bad) = opts.only.iter().find(|n| !plan.iter().any(|p| &p.0 == *n)) {
+        let names: Vec<&str> = plan.iter().map(|p| p.0.as_str()).collect();
+        return Err(EvalError::Demo(format!("--policies: no run `{bad}` (expected one of {})", names.join(", "))));
+    }
+    plan.retain(|p| opts.only.is_empty() || opts.only.contains(&p.0));
+    Ok(plan)
 }
 
 fn first_png(dir: &Path) -> Option<PathBuf> {
@@ -336,4 +343,33 @@ pub fn comparisons(runs: &[DemoRun], runs_dir: &Path) -> Result<String, EvalErro
         boot.resamples, boot.seed
     );
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn full_is_eight_apartments_of_one_and_two_floors() {
+        let o = full(PathBuf::from("out/full"));
+        assert_eq!(o.apartments.len(), 8);
+        let floors: std::collections::BTreeSet<u32> = o.apartments.iter().map(|a| a.1).collect();
+        assert_eq!(floors, [1, 2].into_iter().collect());
+        // Disjoint from the demo's apartments (1, 2) and from the calibration split's (101, 102:
+        // the thresholds must not be measured on the scenes they are evaluated on).
+        assert!(o.apartments.iter().all(|a| ![1, 2, 101, 102].contains(&a.0)));
+        assert_eq!((o.min_episodes, o.episodes), (FULL_MIN_EPISODES, usize::MAX));
+    }
+
+    #[test]
+    fn policies_filter_the_plan_and_name_the_choices() {
+        let mut o = DemoOptions::new(PathBuf::from("x"));
+        let names = |o: &DemoOptions| plan(o).unwrap().into_iter().map(|p| p.0).collect::<Vec<_>>();
+        assert_eq!(names(&o), ["oracle", "frontier", "random", "imprint-image", "imprint-static-image"]);
+        o.only = vec!["imprint-image".into(), "oracle".into()];
+        assert_eq!(names(&o), ["oracle", "imprint-image"], "in the demo's order");
+        o.only = vec!["imprint-text".into()];
+        let e = plan(&o).unwrap_err().to_string();
+        assert!(e.contains("no run `imprint-text`") && e.contains("imprint-static-image"), "{e}");
+    }
 }

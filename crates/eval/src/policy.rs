@@ -75,6 +75,12 @@ pub trait Policy: Send {
     fn name(&self) -> &str;
     /// Whether it needs rendered observations (RGB/depth/semantic).
     fn needs_images(&self) -> bool;
+    /// The sensors it reads when it needs images (default: RGB and depth; the semantic sensor is
+    /// ground truth no built-in policy sees).
+    fn sensors(&self) -> modnav_render::Sensors {
+        let on = self.needs_images();
+        modnav_render::Sensors { rgb: on, depth: on, semantic: false }
+    }
     /// Starts an episode.
     fn reset(&mut self, spec: &EpisodeSpec, sim: &Simulator, rng: Rng);
     /// The next action.

@@ -20,7 +20,7 @@ use crate::EvalError;
 use modnav_core::Rng;
 use modnav_dataset::{resolve_scene_path, ObjectNavDataset};
 use modnav_nav::Navigator;
-use modnav_render::Renderer;
+use modnav_render::{Renderer, Sensors};
 use modnav_scene::Scene;
 use modnav_sim::{EpisodeSpec, ObjectNavTask, SensorBackend, Simulator};
 use rayon::prelude::*;
@@ -68,6 +68,8 @@ struct Shared<'a> {
     opts: &'a RunOptions,
     scenes: BTreeMap<String, OnceLock<Loaded>>,
     render: bool,
+    /// The sensors read back when rendering.
+    which: Sensors,
 }
 
 impl Shared<'_> {
@@ -210,6 +212,7 @@ impl Worker {
                 Ok(s) => s,
                 Err(why) => return fail(why.to_string()),
             };
+        sim.which = shared.which;
         self.policy.prepare(sim);
         let (mut task, mut obs) = match ObjectNavTask::reset(sim, spec.clone(), opts.metrics, opts.max_steps) {
             Ok(x) => x,
@@ -442,9 +445,20 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
         // Videos show the observations, so a run with videos renders them.
         SensorChoice::Auto => probe.needs_images() || opts.video != VideoChoice::None,
     };
+    // `--sensors gpu` reads all three back (what `bench sim` compares policies on); otherwise only
+    // what the policy reads, plus RGB and depth for videos (the others are not drawn: the same
+    // images, tested in render's `a_batch_renders_exactly_what_single_renders_do`).
+    let which = match opts.sensors {
+        SensorChoice::Gpu => Sensors::ALL,
+        _ => {
+            let p = probe.sensors();
+            let video = opts.video != VideoChoice::None;
+            Sensors { rgb: p.rgb || video, depth: p.depth || video, semantic: p.semantic }
+        }
+    };
     drop(probe);
     let scenes = todo.iter().filter_map(|s| s.as_ref().ok()).map(|s| (s.scene_id.clone(), OnceLock::new())).collect();
-    let shared = Shared { opts, scenes, render };
+    let shared = Shared { opts, scenes, render, which };
     let file = std::fs::OpenOptions::new().create(true).append(true).open(&results_path).map_err(io(&results_path))?;
     let sink = Mutex::new((file, state));
     progress(&state);

@@ -241,6 +241,10 @@ impl crate::Policy for ExecPolicy {
     fn needs_images(&self) -> bool {
         self.ext.frames == Frames::Npy
     }
+    fn sensors(&self) -> modnav_render::Sensors {
+        let on = self.needs_images();
+        modnav_render::Sensors { rgb: on, depth: on, semantic: on && self.ext.semantic }
+    }
     fn reset(&mut self, spec: &EpisodeSpec, sim: &Simulator, _rng: Rng) {
         self.step = 0;
         self.pending = None;

@@ -124,7 +124,14 @@ impl Uploader<'_> {
         let mut variants = variant.clone();
         variants.sort_unstable();
         variants.dedup();
-        GpuScene(super::exit_gate::Gated::new(SceneBuffers { vertices: vbuf, indices: ibuf, draws, materials, variant, variants }))
+        GpuScene(super::exit_gate::Gated::new(SceneBuffers {
+            vertices: vbuf,
+            indices: ibuf,
+            draws,
+            materials,
+            variant,
+            variants,
+        }))
     }
 
     fn texture(&self, t: &modnav_scene::Texture) -> wgpu::TextureView {

@@ -2,8 +2,10 @@
 # Regenerates docs/results.md from scratch: builds modnav (release), runs `modnav demo` on its
 # embedded default with the built-in appearance encoder, EfficientNet-Lite0 and the ConSE surrogate (fresh output
 # folders under out/results/), and writes the tables, the paired comparisons, the wall times and
-# the commit they were measured at. Takes ~35 minutes on 2 cores. `--tables-only` rewrites
-# docs/results.md from the last run's out/results/ without running the demos again.
+# the commit they were measured at. Takes ~10 minutes on 2 cores. `--tables-only` rewrites
+# docs/results.md from the last run's out/results/ without running the demos again. `--full` also
+# runs the thesis-sized evaluation (`modnav demo --full --policies oracle,imprint-image`, ~30 more
+# minutes) into out/full/; its section is written whenever out/full/ holds such a run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-deps.sh
@@ -12,6 +14,16 @@ cargo build --release --quiet -p modnav_cli
 commit=$(git rev-parse --short HEAD)
 git diff --quiet HEAD -- crates shaders Cargo.toml Cargo.lock || commit="$commit (with uncommitted changes)"
 out=out/results
+if [ "${1:-}" = --full ]; then
+  rm -rf out/full
+  mkdir -p out/full
+  for p in oracle imprint-image; do
+    echo "[results] modnav demo --full --policies $p" >&2
+    /usr/bin/time -f "%e %M" -o "out/full/$p.time" ./target/release/modnav demo --full --policies "$p" >/dev/null
+  done
+  ./target/release/modnav demo --full --policies oracle,imprint-image >/dev/null
+  echo "$commit" > out/full/commit
+fi
 if [ "${1:-}" != --tables-only ]; then
   rm -rf "$out"
   mkdir -p "$out"
@@ -21,8 +33,39 @@ if [ "${1:-}" != --tables-only ]; then
   done
 fi
 python3 - "$out" "$commit" "$(nproc)" > docs/results.md.tmp <<'PY'
-import sys, datetime
+import sys, datetime, os, gzip, json
 out, commit, cores = sys.argv[1], sys.argv[2], sys.argv[3]
+def full_section():
+    f = "out/full"
+    if not all(os.path.isfile(f"{f}/{n}") for n in ("tables.md", "commit", "oracle.time", "imprint-image.time")):
+        return ""
+    n = len(json.load(gzip.open(f"{f}/dataset/val.json.gz"))["episodes"])
+    if n == 0:
+        n = sum(len(json.load(gzip.open(f"{f}/dataset/content/{c}"))["episodes"]) for c in os.listdir(f"{f}/dataset/content"))
+    scenes = len(os.listdir(f"{f}/dataset/content"))
+    o_s, o_m = (float(x) for x in open(f"{f}/oracle.time").read().split())
+    i_s, i_m = (float(x) for x in open(f"{f}/imprint-image.time").read().split())
+    c = open(f"{f}/commit").read().strip()
+    t = open(f"{f}/tables.md").read().replace("### ", "#### ")
+    return f"""## Thesis-sized run (`modnav demo --full`)
+
+Measured at commit {c} (`bash scripts/results.sh --full`; {cores} cores, CPU only). {n} long-tail
+episodes over {scenes} generated apartments (seeds 201–208, one and two floors, disjoint from the
+demo's and from the calibration split's), every episode evaluated, 160×120, the ConSE surrogate
+encoder, held-out catalogue queries, no videos.
+
+| run | wall time | peak memory |
+|---|---:|---:|
+| generating the scenes, building the dataset, `oracle` | {o_s:.0f} s ({o_s / 60:.1f} min) | {o_m / 1024:.0f} MiB |
+| `imprint-image` (one policy over all {n} episodes) | **{i_s:.0f} s ({i_s / 60:.1f} min)** | {i_m / 1024:.0f} MiB |
+
+Issue #19's goal, ≤ 30 minutes for one policy over 700 episodes at 160×120 with the surrogate, is
+{"met" if i_s * 700 / n <= 1800 else "not met"} ({i_s * 700 / n / 60:.1f} min per 700 episodes). The other runs (`frontier`, `random`,
+text and both queries, static) take about as long each as `imprint-image` and were not run for
+this page; `modnav demo --full` runs them all.
+
+{t}
+"""
 def timing(enc):
     secs, kib = open(f"{out}/{enc}.time").read().split()
     return float(secs), int(kib) / 1024
@@ -78,6 +121,7 @@ of them), nor any dynamic difference smaller than the paired intervals below, wh
 24 episodes and success rates this low: read a row as a finding only where its interval excludes 0.
 
 {tables("conse")}
+{full_section()}
 ## Reading these tables
 
 With 24 episodes the intervals are wide: a difference is a finding only where the paired

@@ -77,9 +77,9 @@ pub enum BenchCommand {
         /// Resolutions for `--policy` (comma-separated WxH).
         #[arg(long, value_delimiter = ',', default_value = "160x120,640x480")]
         resolutions: Vec<String>,
-        /// Workers for `--policy`.
-        #[arg(long, default_value_t = 2)]
-        workers: usize,
+        /// Workers for `--policy` (comma-separated: a row per count, e.g. `1,2,4`).
+        #[arg(long, value_delimiter = ',', default_value = "2")]
+        workers: Vec<usize>,
         /// Print JSON lines.
         #[arg(long)]
         json: bool,
@@ -92,6 +92,10 @@ pub enum BenchCommand {
         /// policies of one round run back to back, so a machine's drift moves both).
         #[arg(long, default_value_t = 1)]
         rounds: usize,
+        /// Render every worker's observations through one shared sensor service (poses batched
+        /// across workers).
+        #[arg(long)]
+        shared_sensors: bool,
     },
     /// Embeddings per second for each encoder at batch 1 and 16, and retrieval time from the cache
     /// for 15 images.
@@ -134,10 +138,20 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             bench_nav(scenes, queries, goals, objectnav, fidelity)
         }
         BenchCommand::Scene { scene, detail, runs, json } => bench_scene(scene, detail, runs, json),
-        BenchCommand::Sim { episodes, policy, resolutions, workers, json, video, rounds } if !policy.is_empty() => {
+        BenchCommand::Sim { episodes, policy, resolutions, workers, json, video, rounds, shared_sensors }
+            if !policy.is_empty() =>
+        {
             let res =
                 resolutions.iter().map(|r| modnav_eval::options::parse_resolution(r)).collect::<Result<Vec<_>, _>>()?;
-            let rows = modnav_eval::bench::policies(&policy, &res, episodes, workers, video, rounds)?;
+            let rows = modnav_eval::bench::policies(&modnav_eval::bench::PolicyBench {
+                policies: policy,
+                resolutions: res,
+                episodes,
+                workers,
+                video,
+                rounds,
+                shared_sensors,
+            })?;
             if json {
                 for r in &rows {
                     println!("{}", serde_json::to_string(r)?);

@@ -105,6 +105,10 @@ struct RunArgs {
     /// Rendering: auto (when the policy needs images), none, gpu.
     #[arg(long, default_value = "auto")]
     sensors: SensorChoice,
+    /// Render every worker's observations on one shared device, the workers' poses batched into
+    /// one submission per round (the same images).
+    #[arg(long)]
+    shared_sensors: bool,
     /// Run at most N episodes.
     #[arg(long)]
     limit: Option<usize>,
@@ -206,6 +210,7 @@ pub fn run_cmd(args: EvalArgs) -> Result<()> {
     opts.max_steps = a.max_steps;
     opts.metrics.success_distance = a.success_distance;
     opts.sensors = a.sensors;
+    opts.shared_sensors = a.shared_sensors;
     opts.limit = a.limit;
     opts.encoder = EncoderChoice::from_name(&a.encoder)?;
     opts.retrieval = RetrievalChoice::from_name(&a.retrieval);

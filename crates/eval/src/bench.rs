@@ -217,6 +217,8 @@ pub struct PolicyRow {
     pub rounds: usize,
     /// The cost excluding the encoder in each round, ms/step.
     pub cost_ms_rounds: Vec<f64>,
+    /// Whether the workers rendered through one shared sensor service.
+    pub shared_sensors: bool,
 }
 
 /// The median of `v` (the mean of the middle two for an even count; NaN when empty).
@@ -238,33 +240,39 @@ impl PolicyRow {
     }
 }
 
-/// Runs each of `policies` at each of `resolutions` on the same `episodes` episodes of a dataset
-/// built from two generated apartments (seeds 41, 42), with wgpu sensors and `workers` workers,
-/// writing videos of the episodes `video` names; `rounds` times, interleaved, each figure the median
-/// over rounds.
-pub fn policies(
-    policies: &[PolicyKind],
-    resolutions: &[(u32, u32)],
-    episodes: usize,
-    workers: usize,
-    video: crate::media::VideoChoice,
-    rounds: usize,
-) -> Result<Vec<PolicyRow>, EvalError> {
+/// What `modnav bench sim --policy` measures.
+#[derive(Debug, Clone)]
+pub struct PolicyBench {
+    /// The policies.
+    pub policies: Vec<PolicyKind>,
+    /// Sensor resolutions.
+    pub resolutions: Vec<(u32, u32)>,
+    /// Episodes per measurement.
+    pub episodes: usize,
+    /// Worker counts (a row per count).
+    pub workers: Vec<usize>,
+    /// Which episodes get a video.
+    pub video: crate::media::VideoChoice,
+    /// Interleaved rounds; each figure is the median over them.
+    pub rounds: usize,
+    /// Render through one shared sensor service ([`RunOptions::shared_sensors`]).
+    pub shared_sensors: bool,
+}
+
+/// Runs each policy at each resolution and worker count on the same episodes of a dataset built
+/// from two generated apartments (seeds 41, 42), with wgpu sensors (all three read back), `rounds`
+/// times, interleaved, each figure the median over rounds.
+pub fn policies(b: &PolicyBench) -> Result<Vec<PolicyRow>, EvalError> {
     let dir = scratch("modnav-bench-policy")?;
-    let result = policies_in(&dir, policies, resolutions, episodes, workers, video, rounds.max(1));
+    let result = policies_in(&dir, b);
     let _ = std::fs::remove_dir_all(&dir);
     result
 }
 
-fn policies_in(
-    dir: &Path,
-    policies: &[PolicyKind],
-    resolutions: &[(u32, u32)],
-    episodes: usize,
-    workers: usize,
-    video: crate::media::VideoChoice,
-    rounds: usize,
-) -> Result<Vec<PolicyRow>, EvalError> {
+fn policies_in(dir: &Path, b: &PolicyBench) -> Result<Vec<PolicyRow>, EvalError> {
+    let (policies, resolutions, episodes, video) = (&b.policies, &b.resolutions, b.episodes, b.video);
+    let workers = b.workers.iter().copied().max().unwrap_or(1);
+    let rounds = b.rounds.max(1);
     apartments(dir)?;
     let cache = dir.join("cache");
     let mut o = BuildOptions::new(dir.join("scenes"), dir.join("ds"));
@@ -274,39 +282,42 @@ fn policies_in(
     o.cache = cache.clone();
     build(&o, &|_| {})?;
     let mut rows: Vec<Vec<PolicyRow>> = Vec::new();
+    let cells: Vec<((u32, u32), usize, PolicyKind)> = resolutions
+        .iter()
+        .flat_map(|&r| b.workers.iter().flat_map(move |&n| policies.iter().map(move |&p| (r, n, p))))
+        .collect();
     for round in 0..rounds {
-        for &(w, h) in resolutions {
-            for (i, &p) in policies.iter().enumerate() {
-                let run_dir = dir.join(format!("run_{}_{w}x{h}_{round}", p.name()));
-                let mut o = RunOptions::new(dir.join("ds/val.json.gz"), dir.join("scenes"), run_dir.clone());
-                (o.policy, o.workers, o.limit, o.cache, o.video) = (p, workers, Some(episodes), cache.clone(), video);
-                let (s, secs) = timed_run(o, (w, h))?;
-                let _ = std::fs::remove_dir_all(&run_dir);
-                let t = &s.time;
-                let cost = t.sim_ms + t.policy_ms - t.encode_ms;
-                let row = PolicyRow {
-                    policy: p.name(),
-                    width: w,
-                    height: h,
-                    workers,
-                    episodes: s.overall.episodes,
-                    steps_per_s: t.steps as f64 / secs,
-                    render_ms: t.sim_ms,
-                    encode_ms: t.encode_ms,
-                    maps_ms: t.map_ms,
-                    plan_ms: t.plan_ms,
-                    cost_ms_excl_encoder: cost,
-                    video,
-                    media_ms: t.media_ms,
-                    rounds: 1,
-                    cost_ms_rounds: vec![cost],
-                };
-                let slot = resolutions.iter().position(|r| *r == (w, h)).unwrap_or(0) * policies.len() + i;
-                if round == 0 {
-                    rows.push(vec![row]);
-                } else {
-                    rows[slot].push(row);
-                }
+        for (slot, &((w, h), n, p)) in cells.iter().enumerate() {
+            let run_dir = dir.join(format!("run_{}_{w}x{h}_{n}_{round}", p.name()));
+            let mut o = RunOptions::new(dir.join("ds/val.json.gz"), dir.join("scenes"), run_dir.clone());
+            (o.policy, o.workers, o.limit, o.cache, o.video) = (p, n, Some(episodes), cache.clone(), video);
+            o.shared_sensors = b.shared_sensors;
+            let (s, secs) = timed_run(o, (w, h))?;
+            let _ = std::fs::remove_dir_all(&run_dir);
+            let t = &s.time;
+            let cost = t.sim_ms + t.policy_ms - t.encode_ms;
+            let row = PolicyRow {
+                policy: p.name(),
+                width: w,
+                height: h,
+                workers: n,
+                episodes: s.overall.episodes,
+                steps_per_s: t.steps as f64 / secs,
+                render_ms: t.sim_ms,
+                encode_ms: t.encode_ms,
+                maps_ms: t.map_ms,
+                plan_ms: t.plan_ms,
+                cost_ms_excl_encoder: cost,
+                video,
+                media_ms: t.media_ms,
+                rounds: 1,
+                cost_ms_rounds: vec![cost],
+                shared_sensors: b.shared_sensors,
+            };
+            if round == 0 {
+                rows.push(vec![row]);
+            } else {
+                rows[slot].push(row);
             }
         }
     }
@@ -334,17 +345,20 @@ fn policies_in(
 /// resolution (when the oracle was measured).
 pub fn policies_markdown(rows: &[PolicyRow]) -> String {
     let mut s = String::from(
-        "| policy | resolution | workers | episodes | rounds | steps/s | render ms/step | encode | maps | plan | cost excl. encoder ms/step | × oracle | video | video ms/step |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n",
+        "| policy | resolution | workers | sensors | episodes | rounds | steps/s | render ms/step | encode | maps | plan | cost excl. encoder ms/step | × oracle | video | video ms/step |\n|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n",
     );
     for r in rows {
-        let oracle = rows.iter().find(|o| o.policy == "oracle" && o.width == r.width && o.height == r.height);
+        let oracle = rows
+            .iter()
+            .find(|o| o.policy == "oracle" && o.width == r.width && o.height == r.height && o.workers == r.workers);
         let ratio = oracle.map_or("–".to_string(), |o| format!("{:.2}", r.ratio_to(o)));
         s += &format!(
-            "| {} | {}×{} | {} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {} | {:.2} |\n",
+            "| {} | {}×{} | {} | {} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {} | {:.2} |\n",
             r.policy,
             r.width,
             r.height,
             r.workers,
+            if r.shared_sensors { "shared" } else { "own" },
             r.episodes,
             r.rounds,
             r.steps_per_s,
@@ -382,6 +396,7 @@ mod tests {
             media_ms: 0.0,
             rounds: costs.len(),
             cost_ms_rounds: costs.to_vec(),
+            shared_sensors: false,
         }
     }
 
@@ -395,7 +410,7 @@ mod tests {
         let (o, p) = (row("oracle", &[2.0, 3.0, 4.0]), row("imprint", &[4.0, 3.0, 6.0]));
         assert_eq!(p.ratio_to(&o), 1.5);
         let table = policies_markdown(&[o, p]);
-        assert!(table.contains("| imprint | 160×120 | 2 | 6 | 3 |"), "{table}");
+        assert!(table.contains("| imprint | 160×120 | 2 | own | 6 | 3 |"), "{table}");
         assert!(table.contains("| 1.50 |"), "{table}");
     }
 }

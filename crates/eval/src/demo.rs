@@ -190,7 +190,11 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
     let mut tables = format!(
         "Query images: {}; encoder {}.\n\n",
         opts.retrieval.label(),
-        encoder.unwrap_or_else(|| "appearance".into())
+        encoder.unwrap_or_else(|| match &opts.encoder {
+            // No map policy ran (e.g. `--policies oracle`): name the encoder as chosen.
+            EncoderChoice::Appearance => "appearance".into(),
+            EncoderChoice::Onnx(p) => p.display().to_string(),
+        })
     );
     tables += &self::tables(&runs);
     tables += &comparisons(&runs, &opts.out.join("runs"))?;

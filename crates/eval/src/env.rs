@@ -129,6 +129,7 @@ impl Env {
             let started = crate::runner::switch_simulator(
                 &mut self.sim,
                 &mut self.renderer,
+                None,
                 &spec.scene_id,
                 render,
                 &opts.agent,

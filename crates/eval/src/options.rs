@@ -65,6 +65,10 @@ pub struct RunOptions {
     pub max_steps: u32,
     /// Rendering.
     pub sensors: SensorChoice,
+    /// Render every worker's observations on one shared device, the workers' poses batched into
+    /// one submission per round (`modnav_render::SensorService`; the same images).
+    #[serde(default)]
+    pub shared_sensors: bool,
     /// Navmesh cache folder.
     pub cache: PathBuf,
     /// Run at most this many episodes (after sharding), for quick looks.
@@ -120,6 +124,7 @@ impl RunOptions {
             seed: 0,
             max_steps: 500,
             sensors: SensorChoice::Auto,
+            shared_sensors: false,
             cache: modnav_nav::io::default_cache_dir(),
             limit: None,
             explore: Default::default(),

@@ -20,7 +20,7 @@ use crate::EvalError;
 use modnav_core::Rng;
 use modnav_dataset::{resolve_scene_path, ObjectNavDataset};
 use modnav_nav::Navigator;
-use modnav_render::{Renderer, Sensors};
+use modnav_render::{Renderer, SensorClient, SensorService, Sensors};
 use modnav_scene::Scene;
 use modnav_sim::{EpisodeSpec, ObjectNavTask, SensorBackend, Simulator};
 use rayon::prelude::*;
@@ -59,6 +59,8 @@ type Loaded = Result<(Arc<Scene>, Arc<Navigator>), Arc<EvalError>>;
 struct Worker {
     policy: Box<dyn Policy>,
     renderer: Option<Box<Renderer>>,
+    /// This worker's handle on the run's shared sensor service (`shared_sensors`).
+    client: Option<Arc<SensorClient>>,
     sim: Option<(String, Simulator)>,
     /// Floor plans of the episode pictures and videos, by scene and floor height (decimetres).
     plans: BTreeMap<(String, i64), Arc<FloorPlan>>,
@@ -136,10 +138,12 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
 
 /// The simulator in `slot` for `scene_id`, switching scenes when needed and keeping the renderer
 /// across them (`render`: with wgpu sensors; `load`: the scene and its navmesh, called only on a
-/// switch). The runner's workers and [`crate::env::Env`] both keep theirs here.
+/// switch; `client`: render through a shared sensor service instead of an own renderer). The
+/// runner's workers and [`crate::env::Env`] both keep theirs here.
 pub(crate) fn switch_simulator<'a>(
     slot: &'a mut Option<(String, Simulator)>,
     renderer: &mut Option<Box<Renderer>>,
+    client: Option<&Arc<SensorClient>>,
     scene_id: &str,
     render: bool,
     agent: &modnav_sim::AgentConfig,
@@ -152,7 +156,9 @@ pub(crate) fn switch_simulator<'a>(
             }
         }
         let (scene, nav) = load()?;
-        let sensors = if render {
+        let sensors = if let (true, Some(c)) = (render, client) {
+            SensorBackend::Service(c.clone())
+        } else if render {
             let r = match renderer.take() {
                 Some(r) => r,
                 None => Box::new(Renderer::from_env()?),
@@ -206,12 +212,18 @@ impl Worker {
         };
         let t0 = Instant::now();
         let load = || shared.scene(&spec.scene_id).clone().map_err(EvalError::Shared);
-        let sim =
-            match switch_simulator(&mut self.sim, &mut self.renderer, &spec.scene_id, shared.render, &opts.agent, load)
-            {
-                Ok(s) => s,
-                Err(why) => return fail(why.to_string()),
-            };
+        let sim = match switch_simulator(
+            &mut self.sim,
+            &mut self.renderer,
+            self.client.as_ref(),
+            &spec.scene_id,
+            shared.render,
+            &opts.agent,
+            load,
+        ) {
+            Ok(s) => s,
+            Err(why) => return fail(why.to_string()),
+        };
         sim.which = shared.which;
         self.policy.prepare(sim);
         let (mut task, mut obs) = match ObjectNavTask::reset(sim, spec.clone(), opts.metrics, opts.max_steps) {
@@ -457,6 +469,11 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
         }
     };
     drop(probe);
+    // One device for every worker, their poses rendered in shared batches (`--shared-sensors`).
+    let service = match (render, opts.shared_sensors) {
+        (true, true) => Some(SensorService::new(Renderer::from_env()?, std::time::Duration::from_millis(2))),
+        _ => None,
+    };
     let scenes = todo.iter().filter_map(|s| s.as_ref().ok()).map(|s| (s.scene_id.clone(), OnceLock::new())).collect();
     let shared = Shared { opts, scenes, render, which };
     let file = std::fs::OpenOptions::new().create(true).append(true).open(&results_path).map_err(io(&results_path))?;
@@ -478,6 +495,7 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
             let mut w = taken.unwrap_or_else(|| Worker {
                 policy: make_policy(opts, &maps).expect("built once before the workers"),
                 renderer: None,
+                client: service.as_ref().map(|s| Arc::new(s.client())),
                 sim: None,
                 plans: BTreeMap::new(),
             });

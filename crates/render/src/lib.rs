@@ -7,16 +7,19 @@
 //! * [`cpu`] — [`CpuRasterizer`]; [`raycast`] — [`RaycastSensor`], the reference.
 //! * [`output`] — a frame as `rgb.png`, `depth.npy`, `semantic.npy` and pictures (`modnav render`).
 //! * [`bench`] — frames per second (`modnav bench render`).
+//! * [`service`] — [`SensorService`]: one device rendering many workers' poses in shared batches.
 
 pub mod bench;
 pub mod cpu;
 pub mod gpu;
 pub mod output;
 pub mod raycast;
+pub mod service;
 
 pub use cpu::CpuRasterizer;
 pub use gpu::{mip_chain, Backend, Frame, GpuScene, Renderer, Sensors, MAX_BATCH};
 pub use raycast::RaycastSensor;
+pub use service::{SensorClient, SensorService, ServiceStats};
 
 /// Why rendering failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -11,7 +11,7 @@ use crate::SimError;
 use glam::{Quat, Vec3};
 use modnav_core::{DepthF32, Intrinsics, Pose, Rgb8, SemanticU32};
 use modnav_nav::Navigator;
-use modnav_render::{CpuRasterizer, GpuScene, RaycastSensor, Renderer, Sensors};
+use modnav_render::{CpuRasterizer, GpuScene, RaycastSensor, Renderer, SensorClient, Sensors};
 use modnav_scene::Scene;
 use std::sync::Arc;
 
@@ -28,6 +28,9 @@ pub enum SensorBackend {
     Raycast(Arc<RaycastSensor>),
     /// The CPU rasteriser (depth and semantic only; no driver, fastest on CPUs for big scenes).
     Cpu(Arc<CpuRasterizer>),
+    /// A shared [`modnav_render::SensorService`]: one device for many simulators, their poses
+    /// rendered in shared batches (wgpu's images, bit for bit).
+    Service(Arc<SensorClient>),
 }
 
 impl SensorBackend {
@@ -45,6 +48,7 @@ impl SensorBackend {
             SensorBackend::Gpu(r, _) => format!("wgpu: {}", r.adapter),
             SensorBackend::Raycast(_) => "parry3d ray cast".into(),
             SensorBackend::Cpu(_) => "CPU rasteriser".into(),
+            SensorBackend::Service(_) => "wgpu, shared sensor service".into(),
         }
     }
 }
@@ -192,6 +196,10 @@ impl Simulator {
             SensorBackend::None => (None, None, None),
             SensorBackend::Gpu(r, g) => {
                 let f = r.render_sensors(g, &camera, &self.k, which)?;
+                (which.rgb.then_some(f.rgb), which.depth.then_some(f.depth), which.semantic.then_some(f.semantic))
+            }
+            SensorBackend::Service(c) => {
+                let f = c.render(&self.scene, &camera, &self.k, which)?;
                 (which.rgb.then_some(f.rgb), which.depth.then_some(f.depth), which.semantic.then_some(f.semantic))
             }
             SensorBackend::Raycast(rc) => depth_only(rc.render(&camera, &self.k)),

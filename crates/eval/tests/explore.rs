@@ -1,6 +1,6 @@
 //! The exploration policies (frontier, random, imprint) run end to end on generated scenes with
 //! rendered observations, the appearance encoder and catalogue retrieval: no errors, finite metrics,
-//! and the same seed gives the same results.
+//! and the same seed gives the same results (with a shared sensor service too).
 
 mod common;
 
@@ -73,8 +73,11 @@ fn exploration_policies_run_and_are_reproducible() {
         }
         assert_eq!(r.steps, 0);
     }
-    // Same seed, same results.
-    run(&opts(PolicyKind::Imprint, "imprint2"), &|_| {}).unwrap();
+    // Same seed, same results: also with two workers rendering through one shared sensor service
+    // (`--shared-sensors`: the same frames, so the same episodes).
+    let mut shared = opts(PolicyKind::Imprint, "imprint2");
+    (shared.workers, shared.shared_sensors) = (2, true);
+    run(&shared, &|_| {}).unwrap();
     let strip = |p: &str| {
         read_results(&root.join(p).join("results.jsonl"), false)
             .unwrap()

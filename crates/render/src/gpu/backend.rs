@@ -6,7 +6,7 @@ use crate::RenderError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Backend {
     /// The fastest working adapter: a GPU through Vulkan if there is one; on machines without one,
-    /// Mesa's llvmpipe through GL (1.3–2× lavapipe's frame rate on the sensor benchmarks), else
+    /// Mesa's llvmpipe through GL (1.1–2.2× lavapipe's frame rate on the sensor benchmark), else
     /// lavapipe.
     Auto,
     /// Vulkan only (lavapipe on machines without a GPU).

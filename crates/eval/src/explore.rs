@@ -593,16 +593,3 @@ impl ExplorePolicy {
         }
     }
 }
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn vlfm_prompt_names_the_description() {
-        assert_eq!(
-            super::vlfm_prompt(super::VLFM_PROMPT, "Couch: burnt orange two-seat fabric sofa"),
-            "Seems like there is a burnt orange two-seat fabric sofa ahead."
-        );
-        assert_eq!(super::vlfm_prompt(super::VLFM_PROMPT, "chair"), "Seems like there is a chair ahead.");
-        assert_eq!(super::vlfm_prompt("a photo of a {}", "Bed: oak bed"), "a photo of a oak bed");
-    }
-}

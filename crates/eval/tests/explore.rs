@@ -91,3 +91,14 @@ fn exploration_policies_run_and_are_reproducible() {
     };
     assert_eq!(strip("imprint"), strip("imprint2"));
 }
+
+#[test]
+fn vlfm_prompt_names_the_description() {
+    use modnav_eval::explore::{vlfm_prompt, VLFM_PROMPT};
+    assert_eq!(
+        vlfm_prompt(VLFM_PROMPT, "Couch: burnt orange two-seat fabric sofa"),
+        "Seems like there is a burnt orange two-seat fabric sofa ahead."
+    );
+    assert_eq!(vlfm_prompt(VLFM_PROMPT, "chair"), "Seems like there is a chair ahead.");
+    assert_eq!(vlfm_prompt("a photo of a {}", "Bed: oak bed"), "a photo of a oak bed");
+}

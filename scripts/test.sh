@@ -19,9 +19,12 @@ RUSTC_WORKSPACE_WRAPPER="$(rustc --print sysroot)/bin/clippy-driver"
 export RUSTC_WORKSPACE_WRAPPER CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
 cargo test --workspace --all-targets --no-run --quiet
 cargo test --workspace 2>&1 | tee target/test-output.txt
-# The sensor tests again on wgpu's GL backend (llvmpipe through EGL; the default is Vulkan).
+# The sensor tests again on the other backend: Vulkan (lavapipe on CPU-only machines, where Auto
+# picks llvmpipe through GL; on a GPU machine Auto is Vulkan already and this runs them on GL).
 # (--workspace keeps the feature set of the run above, so nothing is rebuilt.)
-MODNAV_BACKEND=gl cargo test --workspace --test sensors 2>&1 | tee -a target/test-output.txt
+other=vulkan
+if vulkaninfo --summary 2>/dev/null | grep -q "PHYSICAL_DEVICE_TYPE_\(DISCRETE\|INTEGRATED\|VIRTUAL\)_GPU"; then other=gl; fi
+MODNAV_BACKEND=$other cargo test --workspace --test sensors 2>&1 | tee -a target/test-output.txt
 # The Python package (crates/py + python/): maturin builds it in the dev profile (sharing the build
 # above), it goes into the test venv, and pytest runs python/tests against the same binary.
 rm -f target/wheels/modnav-*.whl

@@ -22,8 +22,8 @@ struct Cli {
     /// Log filter (e.g. `info`, `modnav_scene=debug`); also read from RUST_LOG.
     #[arg(long, global = true, default_value = "warn")]
     log: String,
-    /// Graphics backend of the sensors: auto (Vulkan: a GPU, else lavapipe; GL only without
-    /// Vulkan), vulkan or gl (llvmpipe: faster on CPU-only machines); overrides MODNAV_BACKEND.
+    /// Graphics backend of the sensors: auto (a GPU through Vulkan; without one, llvmpipe through
+    /// GL, the faster software adapter; else lavapipe), vulkan or gl; overrides MODNAV_BACKEND.
     #[arg(long, global = true)]
     backend: Option<String>,
     #[command(subcommand)]

@@ -390,9 +390,8 @@ pub fn build(opts: &BuildOptions, progress: &(dyn Fn(&BuildProgress) + Sync)) ->
     let files = scene_files(&opts.scenes)?;
     let work_root = opts.out.join(".work");
     let pool = ProbePool { free: Mutex::new(Vec::new()) };
-    let threads = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.workers.max(1))
-        .build()
+    // Its threads have ended when it drops (they may have rendered on GL: `modnav_render::pool`).
+    let threads = modnav_render::WorkerPool::new(opts.workers, "modnav-dataset")
         .map_err(|e| DatasetError::Io { path: opts.out.clone(), source: std::io::Error::other(e.to_string()) })?;
     let mut report = BuildReport { scenes: files.len(), ..Default::default() };
     let mut contents = Vec::new();

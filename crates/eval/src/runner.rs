@@ -479,10 +479,10 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
     let file = std::fs::OpenOptions::new().create(true).append(true).open(&results_path).map_err(io(&results_path))?;
     let sink = Mutex::new((file, state));
     progress(&state);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.workers.max(1))
-        .build()
-        .map_err(|e| EvalError::Workers(e.to_string()))?;
+    // Its threads have ended when it drops, before the process exits (they rendered on GL:
+    // `modnav_render::pool`).
+    let pool =
+        modnav_render::WorkerPool::new(opts.workers, "modnav-worker").map_err(|e| EvalError::Workers(e.to_string()))?;
     let write_err: Mutex<Option<EvalError>> = Mutex::new(None);
     pool.install(|| {
         // Workers (policy, renderer, simulator) are kept in a pool and reused by every episode
@@ -514,6 +514,7 @@ pub fn run(opts: &RunOptions, progress: &(dyn Fn(&Progress) + Sync)) -> Result<S
             progress(&g.1);
         })
     });
+    drop(pool);
     if let Some(e) = write_err.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
     }

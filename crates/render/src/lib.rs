@@ -8,16 +8,19 @@
 //! * [`output`] — a frame as `rgb.png`, `depth.npy`, `semantic.npy` and pictures (`modnav render`).
 //! * [`bench`] — frames per second (`modnav bench render`).
 //! * [`service`] — [`SensorService`]: one device rendering many workers' poses in shared batches.
+//! * [`pool`] — [`WorkerPool`]: worker threads that have ended before the process exits (GL).
 
 pub mod bench;
 pub mod cpu;
 pub mod gpu;
 pub mod output;
+pub mod pool;
 pub mod raycast;
 pub mod service;
 
 pub use cpu::CpuRasterizer;
 pub use gpu::{mip_chain, Backend, Frame, GpuScene, Renderer, Sensors, MAX_BATCH};
+pub use pool::WorkerPool;
 pub use raycast::RaycastSensor;
 pub use service::{SensorClient, SensorService, ServiceStats};
 

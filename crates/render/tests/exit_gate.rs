@@ -1,14 +1,15 @@
 //! Process exit while worker threads render: Mesa's GL teardown at exit used to crash them
-//! (SIGSEGV / SIGABRT in about one exit in seven on llvmpipe). The test runs itself as a child
-//! process that starts two rendering threads on each backend and exits mid-render, many times; every
-//! child must exit with status 0.
+//! (SIGSEGV / SIGABRT in about one exit in seven on llvmpipe); and two threads rendering at once,
+//! then ending as the process exits. The tests run themselves as child processes, many times, on
+//! each backend; every child must exit with status 0.
 
 use modnav_core::{Intrinsics, Pose};
-use modnav_render::{Backend, Renderer, Sensors};
+use modnav_render::{Backend, Renderer, Sensors, WorkerPool};
 use std::process::Command;
 use std::time::Duration;
 
 const CHILD: &str = "MODNAV_EXIT_GATE_CHILD";
+const POOL_CHILD: &str = "MODNAV_EXIT_GATE_POOL_CHILD";
 
 /// A stage of a few generated rooms, loaded once per child.
 fn scene() -> modnav_scene::Scene {
@@ -73,6 +74,72 @@ fn exit_while_threads_render_is_clean() {
             );
             ran += 1;
         }
+    }
+    assert!(ran > 0 || !modnav_testkit::required(), "no backend ran");
+}
+
+/// The child of [`threads_rendering_at_once_then_ending_as_the_process_exits`]: a two-thread
+/// [`WorkerPool`] whose threads each open a device and render `frames` frames at the same time;
+/// the pool is dropped and the process exits at once.
+fn pool_child(backend: Backend, frames: usize) -> ! {
+    let scene = scene();
+    let pool = WorkerPool::new(2, "exit-gate").unwrap();
+    pool.install(|| {
+        rayon::broadcast(|ctx| {
+            let mut r = Renderer::new(backend).expect("the parent checked the adapter");
+            let g = r.upload(&scene);
+            let k = Intrinsics::from_hfov_deg(64, 48, 79.0).unwrap();
+            for i in 0..frames {
+                let pose = Pose::from_yaw(glam::Vec3::new(1.0, 1.25, 1.0), (ctx.index() * frames + i) as f32 * 0.1);
+                r.render_sensors(&g, &pose, &k, Sensors::ALL).unwrap();
+            }
+        })
+    });
+    drop(pool);
+    std::process::exit(0)
+}
+
+/// Two threads render at once on their own devices, then end as the process exits (as `modnav
+/// eval`'s workers do). Children run with glibc's `MALLOC_PERTURB_` (freed and fresh memory
+/// filled with garbage), which turns a read of memory another thread freed into a crash: on GL,
+/// with the GL lock of `exit_gate::enter` taken out, 7 of 40 such children crashed inside Mesa's
+/// draw (so 24 children miss it with probability < 1 %); with it, 0 of 60. (The exit-time race
+/// that [`WorkerPool`] closes was not caught by this harness in 60 children without the join: its
+/// own test, in `pool.rs`, checks that the threads have ended when the pool drops.)
+#[test]
+fn threads_rendering_at_once_then_ending_as_the_process_exits() {
+    let me = std::env::current_exe().unwrap();
+    if let Ok(v) = std::env::var(POOL_CHILD) {
+        let (b, frames) = v.split_once(':').unwrap();
+        pool_child(Backend::parse(b).unwrap(), frames.parse().unwrap());
+    }
+    let children: usize = std::env::var("MODNAV_EXIT_GATE_CHILDREN").map_or(24, |v| v.parse().unwrap());
+    let mut ran = 0;
+    for backend in ["gl", "vulkan"] {
+        if modnav_testkit::available(&format!("a {backend} adapter"), Renderer::new(Backend::parse(backend).unwrap()))
+            .is_none()
+        {
+            continue;
+        }
+        let mut failed = Vec::new();
+        for _ in 0..children {
+            let out = Command::new(&me)
+                .args(["--exact", "threads_rendering_at_once_then_ending_as_the_process_exits", "--nocapture"])
+                .env(POOL_CHILD, format!("{backend}:12"))
+                .env("MALLOC_PERTURB_", "165")
+                .output()
+                .unwrap();
+            if !out.status.success() {
+                let err = String::from_utf8_lossy(&out.stderr);
+                failed.push(format!(
+                    "{:?} {}",
+                    out.status,
+                    err.lines().rfind(|l| !l.contains("wgpu_hal")).unwrap_or("")
+                ));
+            }
+            ran += 1;
+        }
+        assert!(failed.is_empty(), "{backend}: {} of {children} children failed: {failed:?}", failed.len());
     }
     assert!(ran > 0 || !modnav_testkit::required(), "no backend ran");
 }

@@ -5,9 +5,9 @@ use crate::RenderError;
 /// Which graphics backend to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Backend {
-    /// Vulkan (a GPU, else lavapipe), GL only when Vulkan has no adapter. llvmpipe through GL is
-    /// faster on the sensor benchmark but stays opt-in: `modnav eval` on GL aborted at exit with a
-    /// heap corruption in 1 of 15 runs (docs/rendering.md), which the exit gate does not explain.
+    /// The fastest working adapter: a GPU through Vulkan if there is one; on machines without one,
+    /// Mesa's llvmpipe through GL (1.1–2.2× lavapipe's frame rate on the sensor benchmark), else
+    /// lavapipe.
     Auto,
     /// Vulkan only (lavapipe on machines without a GPU).
     Vulkan,
@@ -56,6 +56,9 @@ pub(super) struct Device {
     pub queue: wgpu::Queue,
 }
 
+/// What `Auto` resolved to in this process (probed once).
+static AUTO: std::sync::OnceLock<wgpu::Backends> = std::sync::OnceLock::new();
+
 /// An adapter on `backends`, or why there is none.
 fn adapter_on(backends: wgpu::Backends) -> Result<wgpu::Adapter, String> {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
@@ -70,12 +73,33 @@ fn adapter_on(backends: wgpu::Backends) -> Result<wgpu::Adapter, String> {
     .map_err(|e| format!("{backends:?}: {e}"))
 }
 
+/// `Auto`'s choice: Vulkan when it has a GPU (not a CPU adapter), else GL when it opens an adapter
+/// (llvmpipe on CPU-only machines, faster than lavapipe), else Vulkan (lavapipe), else GL.
+fn resolve_auto() -> wgpu::Backends {
+    *AUTO.get_or_init(|| {
+        let vulkan = adapter_on(wgpu::Backends::VULKAN).ok();
+        let gpu = vulkan.as_ref().is_some_and(|a| a.get_info().device_type != wgpu::DeviceType::Cpu);
+        drop(vulkan);
+        if gpu {
+            wgpu::Backends::VULKAN
+        } else if adapter_on(wgpu::Backends::GL).is_ok() {
+            wgpu::Backends::GL
+        } else {
+            wgpu::Backends::VULKAN
+        }
+    })
+}
+
 /// Opens a device on `backend`. Without any adapter, the error names `mesa-vulkan-drivers`.
 pub(super) fn open(backend: Backend) -> Result<Device, RenderError> {
-    // Device use holds the exit gate (`exit_gate`: Mesa's GL teardown at exit crashed threads still
-    // rendering). Auto stays on Vulkan first: see `Backend::Auto`.
+    // Both backends may be loaded in one process (Auto probes Vulkan, then opens GL): safe since
+    // device use holds the exit gate (`exit_gate`: the crash at exit was Mesa's GL teardown under
+    // a thread still rendering, not the two drivers side by side).
     let order: Vec<wgpu::Backends> = match backend {
-        Backend::Auto => vec![wgpu::Backends::VULKAN, wgpu::Backends::GL],
+        Backend::Auto => {
+            let first = resolve_auto();
+            vec![first, if first == wgpu::Backends::GL { wgpu::Backends::VULKAN } else { wgpu::Backends::GL }]
+        }
         Backend::Vulkan => vec![wgpu::Backends::VULKAN],
         Backend::Gl => vec![wgpu::Backends::GL],
     };

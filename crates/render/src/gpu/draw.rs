@@ -107,15 +107,16 @@ pub(super) fn read_back(
     n: usize,
     (w, h): (u32, u32),
     sensors: Sensors,
-    out: &mut Vec<Frame>,
-    first: usize,
+    (out, first): (&mut Vec<Frame>, usize),
+    g: &mut super::exit_gate::Entered,
 ) -> Result<(), RenderError> {
     let used = t.frame_bytes * n as u64;
     let slice = t.readback.slice(..used);
     slice.map_async(wgpu::MapMode::Read, |_| {});
     device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Device(e.to_string()))?;
-    {
-        let data = slice.get_mapped_range().map_err(|e| RenderError::Device(format!("readback: {e:?}")))?;
+    let data = slice.get_mapped_range().map_err(|e| RenderError::Device(format!("readback: {e:?}")))?;
+    // Decoding is CPU work on mapped memory: another thread may draw meanwhile.
+    g.without_gl(|| {
         for i in 0..n {
             let base = (t.frame_bytes * i as u64) as usize;
             let at = |k: usize| base + t.row[..k].iter().map(|r| (r * h) as usize).sum::<usize>();
@@ -148,7 +149,8 @@ pub(super) fn read_back(
                 }
             }
         }
-    }
+    });
+    drop(data);
     t.readback.unmap();
     Ok(())
 }

@@ -15,14 +15,49 @@
 //! Mesa tears down (a thread that tries blocks until the process is gone). Tested by
 //! `tests/exit_gate.rs`: processes that exit while worker threads render.
 
-use std::sync::{Once, RwLock, RwLockReadGuard};
+use std::sync::{Mutex, MutexGuard, Once, RwLock, RwLockReadGuard};
 
 static GATE: RwLock<()> = RwLock::new(());
 static ARMED: Once = Once::new();
+/// Held by every use of a GL device (and every device opening): one GL call sequence at a time.
+static GL: Mutex<()> = Mutex::new(());
 
-/// Holds the gate open for one use of a device. Not re-entrant: take it once per public call.
-pub(super) fn enter() -> RwLockReadGuard<'static, ()> {
-    GATE.read().unwrap_or_else(|p| p.into_inner())
+/// One use of a device: the gate held open, and for GL devices the GL lock. Not re-entrant: take
+/// it once per public call.
+pub(super) struct Entered {
+    // Fields drop in order: the GL lock before the gate.
+    gl: Option<MutexGuard<'static, ()>>,
+    _gate: RwLockReadGuard<'static, ()>,
+}
+
+impl Entered {
+    /// Runs `f` with the GL lock let go (the gate stays held): CPU work between GL calls, such as
+    /// decoding a mapped read-back, while another thread draws.
+    pub(super) fn without_gl<R>(&mut self, f: impl FnOnce() -> R) -> R {
+        let held = self.gl.take().is_some();
+        let r = f();
+        if held {
+            self.gl = Some(GL.lock().unwrap_or_else(|p| p.into_inner()));
+        }
+        r
+    }
+}
+
+/// Holds the gate open for one use of a device, and the GL lock when `gl` (a GL device, or a
+/// device being opened).
+///
+/// Why GL uses are serialised: two threads rendering at once on their own llvmpipe GL contexts
+/// crashed inside Mesa's draw (SIGSEGV in `swrast_dri.so` under `glDrawElements…`, one thread's
+/// draw while the other's was in flight) in 8 of 140 runs of two threads × five frames with
+/// glibc's `MALLOC_PERTURB_` set (freed and fresh memory filled with garbage), 0 of 140 with the
+/// draws serialised and 0 of 40 with one thread; lavapipe (Vulkan) 0 of 40 with two threads. Memory
+/// another thread frees under a draw is read: a race that usually reads stale but valid data, which
+/// is not a thing to rely on. llvmpipe spreads each draw over every core already, so serialising
+/// costs little (docs/benchmarks.md).
+pub(super) fn enter(gl: bool) -> Entered {
+    let gate = GATE.read().unwrap_or_else(|p| p.into_inner());
+    let gl = gl.then(|| GL.lock().unwrap_or_else(|p| p.into_inner()));
+    Entered { gl, _gate: gate }
 }
 
 /// Registers the exit handler (once per process; call after a device opened).
@@ -41,13 +76,19 @@ extern "C" fn close() {
     std::mem::forget(g);
 }
 
-/// `T` dropped while holding the gate (its drop releases device resources).
-pub(super) struct Gated<T>(std::mem::ManuallyDrop<T>);
+/// `T` dropped while holding the gate, and the GL lock for a GL device's `T` (its drop releases
+/// device resources).
+pub(super) struct Gated<T>(std::mem::ManuallyDrop<T>, bool);
 
 impl<T> Gated<T> {
-    /// Wraps `v`.
-    pub fn new(v: T) -> Self {
-        Self(std::mem::ManuallyDrop::new(v))
+    /// Wraps `v`, made on a GL device when `gl`.
+    pub fn new(v: T, gl: bool) -> Self {
+        Self(std::mem::ManuallyDrop::new(v), gl)
+    }
+
+    /// Whether `T` lives on a GL device.
+    pub fn gl(&self) -> bool {
+        self.1
     }
 }
 
@@ -66,7 +107,7 @@ impl<T> std::ops::DerefMut for Gated<T> {
 
 impl<T> Drop for Gated<T> {
     fn drop(&mut self) {
-        let _g = enter();
+        let _g = enter(self.1);
         // SAFETY: dropped exactly once, here; never used again.
         unsafe { std::mem::ManuallyDrop::drop(&mut self.0) }
     }

@@ -63,8 +63,10 @@ impl Renderer {
 
     /// Opens a device on `backend`. Without any adapter, the error names `mesa-vulkan-drivers`.
     pub fn new(backend: Backend) -> Result<Self, RenderError> {
-        let _g = exit_gate::enter();
+        // Opening takes the GL lock whatever the backend (Auto may end on GL).
+        let _g = exit_gate::enter(true);
         let d = backend::open(backend)?;
+        let gl = d.adapter.get_info().backend == wgpu::Backend::Gl;
         exit_gate::arm();
         let renderable = |f: wgpu::TextureFormat| {
             d.adapter.get_texture_format_features(f).allowed_usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
@@ -103,19 +105,22 @@ impl Renderer {
         });
         Ok(Self {
             adapter: d.name,
-            inner: exit_gate::Gated::new(Inner {
-                device: d.device,
-                queue: d.queue,
-                pipelines,
-                camera_buf,
-                camera_bg,
-                camera_stride,
-                scratch: Default::default(),
-                sampler,
-                targets: None,
-                unlit: false,
-                order: Vec::new(),
-            }),
+            inner: exit_gate::Gated::new(
+                Inner {
+                    device: d.device,
+                    queue: d.queue,
+                    pipelines,
+                    camera_buf,
+                    camera_bg,
+                    camera_stride,
+                    scratch: Default::default(),
+                    sampler,
+                    targets: None,
+                    unlit: false,
+                    order: Vec::new(),
+                },
+                gl,
+            ),
         })
     }
 
@@ -126,8 +131,9 @@ impl Renderer {
 
     /// Uploads a scene once: vertices, indices, textures and materials.
     pub fn upload(&self, scene: &modnav_scene::Scene) -> GpuScene {
-        let _g = exit_gate::enter();
+        let _g = exit_gate::enter(self.inner.gl());
         upload::Uploader {
+            gl: self.inner.gl(),
             device: &self.inner.device,
             queue: &self.inner.queue,
             material_layout: &self.inner.pipelines.material_layout,
@@ -178,10 +184,10 @@ impl Renderer {
         sensors: Sensors,
         frames: &mut Vec<Frame>,
     ) -> Result<(), RenderError> {
-        let _g = exit_gate::enter();
+        let mut g = exit_gate::enter(self.inner.gl());
         frames.truncate(poses.len());
         for (c, chunk) in poses.chunks(MAX_BATCH).enumerate() {
-            self.inner.render_chunk(scene, chunk, k, sensors, frames, c * MAX_BATCH)?;
+            self.inner.render_chunk(scene, chunk, k, sensors, (frames, c * MAX_BATCH), &mut g)?;
         }
         Ok(())
     }
@@ -195,8 +201,8 @@ impl Inner {
         poses: &[Pose],
         k: &Intrinsics,
         sensors: Sensors,
-        out: &mut Vec<Frame>,
-        first: usize,
+        (out, first): (&mut Vec<Frame>, usize),
+        g: &mut exit_gate::Entered,
     ) -> Result<(), RenderError> {
         let proj =
             glam::camera::rh::proj::directx::perspective(k.vfov(), k.width as f32 / k.height as f32, k.near, k.far);
@@ -217,7 +223,7 @@ impl Inner {
             vps.push((proj * view, pose.position));
         }
         self.queue.write_buffer(&self.camera_buf, 0, &cams);
-        let result = self.draw_and_read(scene, &vps, k, sensors, out, first);
+        let result = self.draw_and_read(scene, &vps, k, sensors, (out, first), g);
         self.scratch = (cams, vps);
         result
     }
@@ -229,8 +235,8 @@ impl Inner {
         vps: &[(glam::Mat4, glam::Vec3)],
         k: &Intrinsics,
         sensors: Sensors,
-        out: &mut Vec<Frame>,
-        first: usize,
+        (out, first): (&mut Vec<Frame>, usize),
+        g: &mut exit_gate::Entered,
     ) -> Result<(), RenderError> {
         // The (culling, texture) variants this scene's materials use, made before the pass borrows them.
         for &(cull, textured) in &scene.variants {
@@ -244,6 +250,6 @@ impl Inner {
         let views = draw::Views { vps, camera_bg: &self.camera_bg, stride: self.camera_stride as usize };
         let commands = draw::encode(&self.device, &self.pipelines, t, scene, &views, sensors, &mut self.order);
         self.queue.submit([commands]);
-        draw::read_back(&self.device, t, vps.len(), (w, h), sensors, out, first)
+        draw::read_back(&self.device, t, vps.len(), (w, h), sensors, (out, first), g)
     }
 }

@@ -38,6 +38,8 @@ pub struct SceneBuffers {
 
 /// What an upload needs from the renderer.
 pub(super) struct Uploader<'a> {
+    /// Whether the device is a GL one (the scene's buffers are released under the GL lock).
+    pub gl: bool,
     pub device: &'a wgpu::Device,
     pub queue: &'a wgpu::Queue,
     pub material_layout: &'a wgpu::BindGroupLayout,
@@ -124,14 +126,10 @@ impl Uploader<'_> {
         let mut variants = variant.clone();
         variants.sort_unstable();
         variants.dedup();
-        GpuScene(super::exit_gate::Gated::new(SceneBuffers {
-            vertices: vbuf,
-            indices: ibuf,
-            draws,
-            materials,
-            variant,
-            variants,
-        }))
+        GpuScene(super::exit_gate::Gated::new(
+            SceneBuffers { vertices: vbuf, indices: ibuf, draws, materials, variant, variants },
+            self.gl,
+        ))
     }
 
     fn texture(&self, t: &modnav_scene::Texture) -> wgpu::TextureView {

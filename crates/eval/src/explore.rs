@@ -160,7 +160,7 @@ pub struct ExplorePolicy {
     /// The frontier waypoints of the last decision (map frame), for pictures.
     frontiers: Vec<(f32, f32)>,
     /// The obstacle map's frontiers and the map revision they were extracted at.
-    frontier_cache: Option<(u64, Vec<modnav_map::interface::Frontier>)>,
+    frontier_cache: Option<(u64, std::sync::Arc<Vec<modnav_map::interface::Frontier>>)>,
     /// Time per part in the current episode.
     pub timing: PolicyTiming,
     /// Why the last episode could not set up its query, if it could not.
@@ -519,8 +519,9 @@ impl ExplorePolicy {
         // Extracted again only when the map changed since the last decision (the same frontiers).
         let revision = self.obstacle.as_ref().map(|o| o.revision());
         if self.frontier_cache.as_ref().map(|c| c.0) != revision {
-            self.frontier_cache = self.obstacle.as_ref().map(|o| (o.revision(), o.frontiers()));
+            self.frontier_cache = self.obstacle.as_ref().map(|o| (o.revision(), std::sync::Arc::new(o.frontiers())));
         }
+        // Shared, not copied: the list is read while `self` is borrowed mutably below.
         let frontiers = self.frontier_cache.as_ref().map(|c| c.1.clone()).unwrap_or_default();
         self.frontiers.clear();
         self.frontiers.extend(frontiers.iter().map(|f| f.xy));

@@ -161,7 +161,10 @@ fn main() {
         .with_env_filter(tracing_subscriber::EnvFilter::new(filter))
         .with_writer(std::io::stderr)
         .init();
-    if let Err(e) = run(cli) {
+    let result = run(cli);
+    // Nothing renders after this (threads still rendering finish their frame first).
+    modnav_render::close_for_exit();
+    if let Err(e) = result {
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }

@@ -19,7 +19,7 @@ pub mod raycast;
 pub mod service;
 
 pub use cpu::CpuRasterizer;
-pub use gpu::{mip_chain, Backend, Frame, GpuScene, Renderer, Sensors, MAX_BATCH};
+pub use gpu::{close_for_exit, mip_chain, Backend, Frame, GpuScene, Renderer, Sensors, MAX_BATCH};
 pub use pool::WorkerPool;
 pub use raycast::RaycastSensor;
 pub use service::{SensorClient, SensorService, ServiceStats};

@@ -41,6 +41,9 @@ fn child(backend: Backend, after_ms: u64) -> ! {
         });
     }
     std::thread::sleep(Duration::from_millis(after_ms));
+    // As `modnav` does when a command is done (the `atexit` handler alone ran after handlers
+    // registered by a later draw: 2 of 40 children crashed).
+    modnav_render::close_for_exit();
     std::process::exit(0)
 }
 

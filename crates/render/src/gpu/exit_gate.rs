@@ -71,9 +71,28 @@ pub(super) fn arm() {
 }
 
 extern "C" fn close() {
+    // Once: `close_for_exit` may have closed it already.
+    if CLOSED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+        return;
+    }
     // Poisoning does not matter here: the lock guards no data.
     let g = GATE.write().unwrap_or_else(|p| p.into_inner());
     std::mem::forget(g);
+}
+
+static CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Closes the gate now, before `exit` runs any handler: waits for the renders in flight, and any
+/// later device use (a render, an upload, a drop) blocks until the process is gone.
+///
+/// Why not only the `atexit` handler: `exit` runs handlers in reverse order of registration, and
+/// some are registered after the first device opened — the destructors of C++ function-local
+/// statics (LLVM's, in llvmpipe's shader compiler) are registered when first used, at a later
+/// draw. Those ran before the handler while a thread was still inside a draw: 2 of 40 children of
+/// `exit_while_threads_render_is_clean` crashed in `glReadPixels` with the main thread still
+/// waiting in the handler for the gate. Call this just before exiting, with nothing left to drop.
+pub(crate) fn close_now() {
+    close();
 }
 
 /// `T` dropped while holding the gate, and the GL lock for a GL device's `T` (its drop releases

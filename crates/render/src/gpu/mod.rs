@@ -19,6 +19,16 @@ pub mod pipelines;
 pub mod upload;
 
 pub use backend::Backend;
+
+/// Ends device use for good before the process exits (`modnav` calls it when a command is done):
+/// waits for the renders other threads have in flight; any later device use, a renderer's drop
+/// included, blocks until the process is gone. Exiting while other threads may still render is
+/// then safe on every backend (Mesa's GL teardown at exit would run under them). An `atexit`
+/// handler does the same at `exit`, but runs after handlers registered later than the first
+/// device (`exit_gate::close_now` says which).
+pub fn close_for_exit() {
+    exit_gate::close_now();
+}
 pub use frame::{Frame, Sensors};
 pub use upload::{mip_chain, GpuScene};
 

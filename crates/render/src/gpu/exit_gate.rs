@@ -86,9 +86,9 @@ static CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::ne
 /// later device use (a render, an upload, a drop) blocks until the process is gone.
 ///
 /// Why not only the `atexit` handler: `exit` runs handlers in reverse order of registration, and
-/// some are registered after the first device opened — the destructors of C++ function-local
-/// statics (LLVM's, in llvmpipe's shader compiler) are registered when first used, at a later
-/// draw. Those ran before the handler while a thread was still inside a draw: 2 of 40 children of
+/// some are registered after the first device opened (which one was not identified: destructors of
+/// C++ function-local statics, such as LLVM's in llvmpipe's shader compiler, are registered at
+/// first use, at a later draw). One ran before the handler while a thread was in a draw: 2 of 40 children of
 /// `exit_while_threads_render_is_clean` crashed in `glReadPixels` with the main thread still
 /// waiting in the handler for the gate. Call this just before exiting, with nothing left to drop.
 pub(crate) fn close_now() {

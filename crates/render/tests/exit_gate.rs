@@ -11,6 +11,26 @@ use std::time::Duration;
 const CHILD: &str = "MODNAV_EXIT_GATE_CHILD";
 const POOL_CHILD: &str = "MODNAV_EXIT_GATE_POOL_CHILD";
 
+/// The backends that open an adapter here (a missing one is reported, and skipped where allowed).
+fn backends_here() -> Vec<&'static str> {
+    ["gl", "vulkan"]
+        .into_iter()
+        .filter(|b| {
+            modnav_testkit::available(&format!("a {b} adapter"), Renderer::new(Backend::parse(b).unwrap())).is_some()
+        })
+        .collect()
+}
+
+/// Runs this test binary's `test` as a child process with the environment `vars`.
+fn run_child(test: &str, vars: &[(&str, String)]) -> std::process::Output {
+    let mut c = Command::new(std::env::current_exe().unwrap());
+    c.args(["--exact", test, "--nocapture"]);
+    for (k, v) in vars {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
 /// A stage of a few generated rooms, loaded once per child.
 fn scene() -> modnav_scene::Scene {
     let dir = tempfile::tempdir().unwrap();
@@ -49,26 +69,16 @@ fn child(backend: Backend, after_ms: u64) -> ! {
 
 #[test]
 fn exit_while_threads_render_is_clean() {
-    let me = std::env::current_exe().unwrap();
     if let Ok(v) = std::env::var(CHILD) {
         let (b, ms) = v.split_once(':').unwrap();
         child(Backend::parse(b).unwrap(), ms.parse().unwrap());
     }
     let mut ran = 0;
-    for backend in ["gl", "vulkan"] {
-        if modnav_testkit::available(&format!("a {backend} adapter"), Renderer::new(Backend::parse(backend).unwrap()))
-            .is_none()
-        {
-            continue;
-        }
+    for backend in backends_here() {
         for i in 0..12u64 {
             // Exit at different points of the threads' start-up and rendering.
             let ms = 150 + 70 * i;
-            let out = Command::new(&me)
-                .args(["--exact", "exit_while_threads_render_is_clean", "--nocapture"])
-                .env(CHILD, format!("{backend}:{ms}"))
-                .output()
-                .unwrap();
+            let out = run_child("exit_while_threads_render_is_clean", &[(CHILD, format!("{backend}:{ms}"))]);
             assert!(
                 out.status.success(),
                 "{backend}: the child exiting after {ms} ms ended with {:?}: {}",
@@ -111,27 +121,19 @@ fn pool_child(backend: Backend, frames: usize) -> ! {
 /// own test, in `pool.rs`, checks that the threads have ended when the pool drops.)
 #[test]
 fn threads_rendering_at_once_then_ending_as_the_process_exits() {
-    let me = std::env::current_exe().unwrap();
     if let Ok(v) = std::env::var(POOL_CHILD) {
         let (b, frames) = v.split_once(':').unwrap();
         pool_child(Backend::parse(b).unwrap(), frames.parse().unwrap());
     }
     let children: usize = std::env::var("MODNAV_EXIT_GATE_CHILDREN").map_or(24, |v| v.parse().unwrap());
     let mut ran = 0;
-    for backend in ["gl", "vulkan"] {
-        if modnav_testkit::available(&format!("a {backend} adapter"), Renderer::new(Backend::parse(backend).unwrap()))
-            .is_none()
-        {
-            continue;
-        }
+    for backend in backends_here() {
         let mut failed = Vec::new();
         for _ in 0..children {
-            let out = Command::new(&me)
-                .args(["--exact", "threads_rendering_at_once_then_ending_as_the_process_exits", "--nocapture"])
-                .env(POOL_CHILD, format!("{backend}:12"))
-                .env("MALLOC_PERTURB_", "165")
-                .output()
-                .unwrap();
+            let out = run_child(
+                "threads_rendering_at_once_then_ending_as_the_process_exits",
+                &[(POOL_CHILD, format!("{backend}:12")), ("MALLOC_PERTURB_", "165".into())],
+            );
             if !out.status.success() {
                 let err = String::from_utf8_lossy(&out.stderr);
                 failed.push(format!(

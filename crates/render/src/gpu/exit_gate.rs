@@ -70,7 +70,16 @@ pub(super) fn arm() {
     });
 }
 
-extern "C" fn close() {
+/// Closes the gate for good: waits for the renders in flight; any later device use blocks until
+/// the process is gone. Run by the `atexit` handler and, earlier, by `close_for_exit`.
+///
+/// Why not only the handler: `exit` runs handlers in reverse order of registration, and some are
+/// registered after the first device opened (which one was not identified: destructors of C++
+/// function-local statics, such as LLVM's in llvmpipe's shader compiler, are registered at first
+/// use, at a later draw). One ran before the handler while a thread was in a draw: 2 of 40
+/// children of `exit_while_threads_render_is_clean` crashed in `glReadPixels` with the main thread
+/// still waiting in the handler for the gate.
+pub(super) extern "C" fn close() {
     // Once: `close_for_exit` may have closed it already.
     if CLOSED.swap(true, std::sync::atomic::Ordering::SeqCst) {
         return;
@@ -81,19 +90,6 @@ extern "C" fn close() {
 }
 
 static CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-/// Closes the gate now, before `exit` runs any handler: waits for the renders in flight, and any
-/// later device use (a render, an upload, a drop) blocks until the process is gone.
-///
-/// Why not only the `atexit` handler: `exit` runs handlers in reverse order of registration, and
-/// some are registered after the first device opened (which one was not identified: destructors of
-/// C++ function-local statics, such as LLVM's in llvmpipe's shader compiler, are registered at
-/// first use, at a later draw). One ran before the handler while a thread was in a draw: 2 of 40 children of
-/// `exit_while_threads_render_is_clean` crashed in `glReadPixels` with the main thread still
-/// waiting in the handler for the gate. Call this just before exiting, with nothing left to drop.
-pub(crate) fn close_now() {
-    close();
-}
 
 /// `T` dropped while holding the gate, and the GL lock for a GL device's `T` (its drop releases
 /// device resources).

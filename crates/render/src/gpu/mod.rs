@@ -19,18 +19,18 @@ pub mod pipelines;
 pub mod upload;
 
 pub use backend::Backend;
+pub use frame::{Frame, Sensors};
+pub use upload::{mip_chain, GpuScene};
 
 /// Ends device use for good before the process exits (`modnav` calls it when a command is done):
 /// waits for the renders other threads have in flight; any later device use, a renderer's drop
 /// included, blocks until the process is gone. Exiting while other threads may still render is
 /// then safe on every backend (Mesa's GL teardown at exit would run under them). An `atexit`
 /// handler does the same at `exit`, but runs after handlers registered later than the first
-/// device (`exit_gate::close_now` says which).
+/// device (`exit_gate::close` says which). Call it with nothing left to drop.
 pub fn close_for_exit() {
-    exit_gate::close_now();
+    exit_gate::close();
 }
-pub use frame::{Frame, Sensors};
-pub use upload::{mip_chain, GpuScene};
 
 use crate::RenderError;
 use frame::Targets;

@@ -16,22 +16,43 @@ say() { echo "[setup] $*" >&2; }
 
 command -v cargo >/dev/null || { say "cargo not found: install Rust with rustup (https://rustup.rs), then re-run"; exit 1; }
 
+# Each check looks for what its user loads or runs, found the way that user finds it
+# (scripts/checks.sh; tested against fake root folders by scripts/test-checks.sh).
+source scripts/checks.sh
 pkgs=()
-ls /usr/share/vulkan/icd.d/*.json >/dev/null 2>&1 || pkgs+=(mesa-vulkan-drivers libvulkan1)
-[ -e /usr/lib/x86_64-linux-gnu/libvulkan.so.1 ] || [ -e /usr/lib/aarch64-linux-gnu/libvulkan.so.1 ] || pkgs+=(libvulkan1)
-# Mesa's GL through EGL (llvmpipe), the `--backend gl` sensors (faster than lavapipe on a CPU).
-ls /usr/lib/*-linux-gnu/libEGL_mesa.so.0 >/dev/null 2>&1 || pkgs+=(libegl1 libegl-mesa0 libgl1-mesa-dri)
-# cmake and libclang build the real Recast/Detour (recastnavigation-sys), the tests' habitat-sim oracle.
-command -v cmake >/dev/null || pkgs+=(cmake)
-ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 || ls /usr/lib/*-linux-gnu/libclang*.so* >/dev/null 2>&1 || pkgs+=(libclang-dev)
-# A single-node Slurm for the Slurm array test (tests/slurm_cli.rs, as root only): with --tests.
-if [ "${1:-}" = --tests ] && { [ "$(id -u)" = 0 ] || command -v sudo >/dev/null; }; then
-  command -v sbatch >/dev/null && [ -x /usr/sbin/slurmd ] && [ -x /usr/sbin/munged ] || pkgs+=(slurm-wlm munge)
+# wgpu loads the Vulkan loader (libvulkan.so.1), which loads a driver named by an ICD manifest.
+find_lib libvulkan.so.1 >/dev/null || pkgs+=(libvulkan1)
+find_vulkan_driver >/dev/null || pkgs+=(mesa-vulkan-drivers libvulkan1)
+# Mesa's GL through EGL (llvmpipe), the `--backend gl` sensors (faster than lavapipe on a CPU):
+# libglvnd's libEGL.so.1, Mesa's EGL vendor library and its software DRI driver.
+find_mesa_gl >/dev/null || pkgs+=(libegl1 libegl-mesa0 libgl1-mesa-dri)
+# cmake, a C++ compiler and libclang build the real Recast/Detour (recastnavigation-sys), the
+# tests' habitat-sim oracle: the cmake crate runs `cmake` (or $CMAKE), the cc crate `c++`, and
+# bindgen loads libclang (never libclang-cpp) with Clang's builtin headers beside it.
+"${CMAKE:-cmake}" --version >/dev/null 2>&1 || pkgs+=(cmake)
+find_program "${CXX:-c++}" g++ >/dev/null || pkgs+=(g++)
+if libclang=$(find_libclang); then
+  libclang_headers "$libclang" >/dev/null || pkgs+=(libclang-dev)
+else
+  pkgs+=(libclang-dev)
 fi
+# A single-node Slurm for the Slurm array test (tests/slurm_cli.rs, as root only): with --tests;
+# the programs scripts/slurm-local.sh and the test run.
+if [ "${1:-}" = --tests ] && { [ "$(id -u)" = 0 ] || command -v sudo >/dev/null; }; then
+  for b in munged slurmctld slurmd sbatch sinfo; do
+    PATH="$PATH:/usr/sbin:/sbin" command -v "$b" >/dev/null || { pkgs+=(slurm-wlm munge); break; }
+  done
+fi
+# node runs scripts/validate_gltf.js and the npm tools; npm installs them.
 command -v node >/dev/null || pkgs+=(nodejs)
 command -v npm >/dev/null || pkgs+=(npm)
 command -v python3 >/dev/null || pkgs+=(python3)
 python3 -m pip --version >/dev/null 2>&1 || pkgs+=(python3-pip)
+# The test venv (--tests) is made with `python3 -m venv`, which needs ensurepip (Debian's
+# python3-venv for Debian's own python3).
+if [ "${1:-}" = --tests ] && ! python3 -c "import ensurepip, venv" 2>/dev/null; then
+  [ "$(command -v python3)" = /usr/bin/python3 ] && pkgs+=(python3-venv)
+fi
 if ((${#pkgs[@]})); then
   mapfile -t pkgs < <(printf '%s\n' "${pkgs[@]}" | sort -u)
   if [ "$(id -u)" = 0 ]; then SUDO=""; elif command -v sudo >/dev/null; then SUDO="sudo"; else
@@ -40,9 +61,24 @@ if ((${#pkgs[@]})); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${pkgs[@]}" >/dev/null
 fi
+# What the installs must have given (a package of another name or version can miss it).
+libclang=$(find_libclang) && libclang_headers "$libclang" >/dev/null \
+  || { say "libclang (libclang.so with Clang's headers, which bindgen loads) still not found: apt-get install libclang-dev, or set LIBCLANG_PATH to its folder"; exit 1; }
+find_vulkan_driver >/dev/null || { say "no Vulkan driver whose library exists: apt-get install mesa-vulkan-drivers libvulkan1"; exit 1; }
+# A libclang found only in the linker's cache is not where clang-sys searches: scripts/env.sh
+# hands it over as LIBCLANG_PATH.
+mkdir -p .tools
+case "$libclang" in
+  ldconfig:*) dirname "${libclang#ldconfig:}" > .tools/libclang-path ;;
+  *) rm -f .tools/libclang-path ;;
+esac
 
 ORT=.tools/onnxruntime
-if ! ls "$ORT"/libonnxruntime.so* >/dev/null 2>&1; then
+# What modnav loads is $ORT/libonnxruntime.so (ORT_DYLIB_PATH, scripts/env.sh): it must exist and be
+# 1.32.0's library (ort 2.0.0-rc.15 checks the API version at load).
+ort_ok() { [ -e "$ORT/libonnxruntime.so" ] && case "$(readlink -f "$ORT/libonnxruntime.so")" in *.so.1.32.0) true ;; *) false ;; esac; }
+if ! ort_ok; then
+  rm -rf "$ORT"
   say "fetching ONNX Runtime 1.32.0 (PyPI wheel) into $ORT"
   tmp=$(mktemp -d)
   python3 -m pip download -q --no-deps --only-binary=:all: -d "$tmp" onnxruntime==1.32.0 \
@@ -66,6 +102,7 @@ if not os.path.exists(link):
     os.symlink(os.path.basename(libs[-1]), link)
 PY
   rm -rf "$tmp"
+  ort_ok || { say "$ORT/libonnxruntime.so is not ONNX Runtime 1.32.0's library after the install"; exit 1; }
 fi
 
 NPM=.tools/npm

@@ -2,6 +2,9 @@
 # The README's test command: installs what is missing, then runs formatting, lints and every test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The set-up step's own detection, against fake root folders (no install needed).
+# (Wrong answers go to stderr; the last line says how many.)
+bash scripts/test-checks.sh | tail -1
 bash scripts/setup-deps.sh --tests
 source scripts/env.sh
 # Tests that need the installed tools (wgpu adapter, ONNX Runtime, npm tools, models) fail instead

@@ -194,6 +194,98 @@ for line in sys.stdin:
     }
 }
 
+/// Processes (not zombies) whose process group is `pgid`, read from `/proc/*/stat`.
+fn processes_in_group(pgid: i32) -> Vec<String> {
+    let mut out = vec![];
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        if e.file_name().to_string_lossy().parse::<i32>().is_err() {
+            continue;
+        }
+        let Ok(stat) = std::fs::read_to_string(e.path().join("stat")) else { continue };
+        let Some(close) = stat.rfind(')') else { continue };
+        // After the command's closing parenthesis: state, ppid, pgrp, …
+        let f: Vec<&str> = stat[close + 1..].split_whitespace().collect();
+        if f.len() > 2 && f[0] != "Z" && f[2].parse::<i32>() == Ok(pgid) {
+            out.push(stat[..=close].to_string());
+        }
+    }
+    out
+}
+
+/// The process groups an agent command wrote to `file` (one `$$` per start: the `sh -c` that runs
+/// the command leads its group).
+fn groups_in(file: &std::path::Path) -> Vec<i32> {
+    std::fs::read_to_string(file).unwrap_or_default().lines().map(|l| l.trim().parse().unwrap()).collect()
+}
+
+#[test]
+fn an_agent_that_hangs_is_ended_with_everything_it_started() {
+    let f = fixture();
+    // Timed out at the hello, each start: a plain long sleep, and a shell that starts one in the
+    // background and waits. Every process of each start's group must be gone after the run.
+    for (name, cmd) in [("plain", "exec sleep 3601"), ("child", "sleep 3601 & wait")] {
+        let pgids = f.root.join(format!("{name}.pgids"));
+        let agent = format!("exec:echo $$ >> {}; {cmd}", pgids.display());
+        let rs = eval(&f, name, &agent, 3, &["--agent-frames", "none", "--agent-timeout", "0.5"]);
+        for r in &rs {
+            let e = r["agent_error"].as_str().unwrap_or_else(|| panic!("{r}"));
+            assert!(e.contains("no hello within 0.5 s"), "{e}");
+        }
+        let groups = groups_in(&pgids);
+        assert_eq!(groups.len(), 3, "{name}: one start per episode");
+        for g in groups {
+            assert_eq!(processes_in_group(g), Vec::<String>::new(), "{name}: group {g} outlived the run");
+        }
+    }
+
+    // modnav itself interrupted (SIGTERM, then SIGINT as Ctrl-C sends it) while its agent hangs:
+    // modnav dies of the signal and takes the agent's whole group with it.
+    for (sig, sig_name) in [(libc::SIGTERM, "SIGTERM"), (libc::SIGINT, "SIGINT")] {
+        let pgids = f.root.join(format!("{sig_name}.pgids"));
+        let agent = format!("exec:echo $$ >> {}; sleep 3601 & wait", pgids.display());
+        let mut c = modnav();
+        c.arg("eval")
+            .arg("--dataset")
+            .arg(f.root.join("ds/val.json.gz"))
+            .arg("--scenes")
+            .arg(f.root.join("scenes"))
+            .arg("--cache")
+            .arg(f.root.join("cache"))
+            .arg("--out")
+            .arg(f.root.join(sig_name))
+            .args(["--agent", &agent, "--agent-frames", "none", "--agent-timeout", "120", "--limit", "2"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null());
+        // The signal's default disposition in the child even where this test was started with it
+        // ignored (a background job): modnav's handler only takes over a default one.
+        // SAFETY: signal() is async-signal-safe; nothing else runs between fork and exec.
+        unsafe {
+            use std::os::unix::process::CommandExt;
+            c.pre_exec(move || {
+                libc::signal(sig, libc::SIG_DFL);
+                Ok(())
+            });
+        }
+        let mut child = c.spawn().unwrap();
+        let t0 = std::time::Instant::now();
+        let group = loop {
+            if let Some(&g) = groups_in(&pgids).first() {
+                if processes_in_group(g).len() >= 2 {
+                    break g;
+                }
+            }
+            assert!(t0.elapsed().as_secs() < 60, "{sig_name}: the agent never started");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        // SAFETY: kill has no memory preconditions; the pid is our live child's.
+        assert_eq!(unsafe { libc::kill(child.id() as i32, sig) }, 0);
+        let status = child.wait().unwrap();
+        use std::os::unix::process::ExitStatusExt;
+        assert_eq!(status.signal(), Some(sig), "{sig_name}: modnav should die of the signal: {status}");
+        assert_eq!(processes_in_group(group), Vec::<String>::new(), "{sig_name}: group {group} outlived modnav");
+    }
+}
+
 #[test]
 fn onnx_policy_reproduces_its_hand_predicted_actions() {
     if modnav_testkit::available("ONNX Runtime (libonnxruntime.so)", modnav_embed::onnx::runtime_library()).is_none() {

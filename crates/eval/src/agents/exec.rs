@@ -15,13 +15,14 @@
 //! the episode (recorded with the reason in `agent_error`; the run goes on) and is restarted for
 //! the next one.
 
+use super::process::AgentProcess;
 use super::{ExternalAgent, Frames, HabitatObservations};
 use modnav_core::Rng;
 use modnav_sim::{Action, EpisodeSpec, Measures, Observation, Simulator};
 use serde_json::{json, Value};
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::process::{ChildStdin, Command, Stdio};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::Duration;
 
@@ -29,7 +30,8 @@ use std::time::Duration;
 pub const PROTOCOL: &str = "modnav-agent/1";
 
 struct Running {
-    child: Child,
+    /// The agent's process group (the `sh -c` and all it started).
+    proc: AgentProcess,
     stdin: ChildStdin,
     lines: Receiver<std::io::Result<String>>,
 }
@@ -49,39 +51,25 @@ impl Running {
                 Err(format!("the agent gave no {what} within {} s", timeout.as_secs_f64()))
             }
             Err(RecvTimeoutError::Disconnected) => {
-                let status = exit_within(&mut self.child, Duration::from_millis(500));
+                let status = self.proc.exit_within(Duration::from_millis(500));
                 let status = status.map(|s| s.to_string()).unwrap_or_else(|| "closed its stdout".into());
                 Err(format!("the agent exited ({status}) before its {what}"))
             }
         }
     }
 
+    /// The end of the run: `bye`, stdin closed, a second for the agent to exit; then (and in
+    /// any case, for what it left running) its whole process group is ended.
     fn stop(mut self) {
         let _ = self.send(&json!({"type": "bye"}));
         drop(self.stdin);
-        if exit_within(&mut self.child, Duration::from_secs(1)).is_none() {
-            let _ = self.child.kill();
-            let _ = self.child.wait();
-        }
+        let _ = self.proc.exit_within(Duration::from_secs(1));
+        self.proc.terminate();
     }
 
-    fn kill(mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-/// `child`'s exit status once it exits, waiting at most `limit`.
-fn exit_within(child: &mut Child, limit: Duration) -> Option<std::process::ExitStatus> {
-    let t0 = std::time::Instant::now();
-    loop {
-        if let Ok(Some(s)) = child.try_wait() {
-            return Some(s);
-        }
-        if t0.elapsed() >= limit {
-            return None;
-        }
-        std::thread::sleep(Duration::from_millis(10));
+    /// A failure (timeout, garbage, a dead pipe): the agent's whole process group is ended.
+    fn kill(self) {
+        self.proc.terminate();
     }
 }
 
@@ -128,16 +116,11 @@ impl ExecPolicy {
             return Err("no agent command: use --agent exec:CMD (or external.command in the run config)".into());
         }
         std::fs::create_dir_all(&self.dir).map_err(|e| format!("creating {}: {e}", self.dir.display()))?;
-        let mut child = Command::new("sh")
-            .arg("-c")
-            .arg(&self.ext.command)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .map_err(|e| format!("starting `{}`: {e}", self.ext.command))?;
-        let stdin = child.stdin.take().expect("piped stdin");
-        let stdout = child.stdout.take().expect("piped stdout");
+        let mut cmd = Command::new("sh");
+        cmd.arg("-c").arg(&self.ext.command).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::inherit());
+        let mut proc = AgentProcess::spawn(cmd).map_err(|e| format!("starting `{}`: {e}", self.ext.command))?;
+        let stdin = proc.child.stdin.take().expect("piped stdin");
+        let stdout = proc.child.stdout.take().expect("piped stdout");
         let (tx, lines) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
             for line in std::io::BufReader::new(stdout).lines() {
@@ -147,7 +130,7 @@ impl ExecPolicy {
                 }
             }
         });
-        let mut r = Running { child, stdin, lines };
+        let mut r = Running { proc, stdin, lines };
         let c = &sim.config;
         let (h, w) = (c.image_height, c.width);
         let mut sensors = json!({

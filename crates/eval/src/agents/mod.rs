@@ -5,6 +5,7 @@
 
 pub mod exec;
 pub mod onnx;
+pub mod process;
 
 use modnav_core::{DepthF32, Rgb8, SemanticU32};
 use modnav_sim::simulator::habitat_depth;

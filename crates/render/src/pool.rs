@@ -68,32 +68,45 @@ impl Drop for WorkerPool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
 
-    /// The kernel's list of this process' threads.
-    fn live_threads() -> std::collections::BTreeSet<i64> {
-        std::fs::read_dir("/proc/self/task")
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().parse().unwrap())
-            .collect()
+    /// Thread-local state whose destructor counts itself: what the EGL loader's per-thread state
+    /// is to a GL thread (a thread-specific-data destructor that runs as the thread ends).
+    struct Counted(&'static AtomicUsize);
+    impl Drop for Counted {
+        fn drop(&mut self) {
+            self.0.fetch_add(1, Ordering::SeqCst);
+        }
+    }
+    thread_local! {
+        static STATE: std::cell::RefCell<Option<Counted>> = const { std::cell::RefCell::new(None) };
     }
 
     #[test]
-    fn the_threads_have_ended_when_the_pool_drops() {
+    fn the_threads_destructors_have_run_when_the_pool_drops() {
+        // (The kernel's /proc/self/task can still list a thread for a moment after `join`
+        // returned: the tid futex join waits on is cleared before the task is unhashed. What the
+        // pool promises, and what the exit race needs, is that the destructors have run.)
         for round in 0..20 {
+            let ended: &'static AtomicUsize = Box::leak(Box::new(AtomicUsize::new(0)));
             let pool = WorkerPool::new(3, "pool-test").unwrap();
             assert_eq!(pool.threads(), 3);
-            // Each thread's kernel id, from the thread itself.
-            // SAFETY: gettid has no preconditions.
-            let mut tids: Vec<i64> = pool.install(|| rayon::broadcast(|_| unsafe { libc::gettid() } as i64));
+            // Each thread's kernel id, from the thread itself, and a counted thread-local there.
+            let mut tids: Vec<i64> = pool.install(|| {
+                rayon::broadcast(|_| {
+                    STATE.with(|s| *s.borrow_mut() = Some(Counted(ended)));
+                    // SAFETY: gettid has no preconditions.
+                    unsafe { libc::gettid() as i64 }
+                })
+            });
             tids.sort_unstable();
             tids.dedup();
             assert_eq!(tids.len(), 3, "round {round}: three distinct threads");
-            assert!(tids.iter().all(|t| live_threads().contains(t)));
+            assert_eq!(ended.load(Ordering::SeqCst), 0, "round {round}: threads alive before the drop");
             drop(pool);
-            // A plain rayon pool's threads are usually still there at this point (they end on
-            // their own after its drop returns).
-            let live = live_threads();
-            assert!(tids.iter().all(|t| !live.contains(t)), "round {round}: {tids:?} still in {live:?}");
+            // A plain rayon pool's threads usually have not ended yet at this point (they end on
+            // their own after its drop returns): this count would be below 3.
+            assert_eq!(ended.load(Ordering::SeqCst), 3, "round {round}: destructors run by the time drop returned");
         }
     }
 }

@@ -27,7 +27,7 @@ fi
 if [ "${1:-}" != --tables-only ]; then
   rm -rf "$out"
   mkdir -p "$out"
-  for enc in appearance efficientnet conse; do
+  for enc in ground-truth appearance efficientnet conse; do
     echo "[results] modnav demo --encoder $enc" >&2
     /usr/bin/time -f "%e %M" -o "$out/$enc.time" ./target/release/modnav demo --out "$out/$enc" --encoder "$enc" >/dev/null
   done
@@ -71,6 +71,7 @@ def timing(enc):
     return float(secs), int(kib) / 1024
 def tables(enc):
     return open(f"{out}/{enc}/tables.md").read().replace("### ", "#### ")
+g_s, g_m = timing("ground-truth")
 a_s, a_m = timing("appearance")
 e_s, e_m = timing("efficientnet")
 c_s, c_m = timing("conse")
@@ -93,6 +94,16 @@ but are placed in no scene — never the goal's template or mesh (docs/encoders.
 stand-in for the thesis' web retrieval. Each run's `retrieval.jsonl` lists the models each query
 rendered.
 
+## Ground-truth perception (`modnav demo --encoder ground-truth`)
+
+Wall time {g_s:.0f} s, peak memory {g_m:.0f} MiB. The semantic sensor tells each map policy where
+the goal's pixels are (the "GT semantics" ablation; docs/simulation.md): these rows measure the
+exploration and navigation stack apart from recognition — what the policies can do when their goal
+map is right. Every query embeds as the goal, so one query mode (text) runs, and no static run (a
+scene's static map is built before any goal is known). The failure taxonomy says why the rest
+fail; the oracle's row is the same planner on the true navmesh.
+
+{tables("ground-truth")}
 ## Built-in appearance encoder (`modnav demo --encoder appearance`)
 
 Wall time {a_s:.0f} s, peak memory {a_m:.0f} MiB.

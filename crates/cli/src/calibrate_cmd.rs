@@ -42,6 +42,10 @@ pub struct CalibrateArgs {
     /// query mode's entry; for the appearance encoder: assets/calibration/appearance.toml, compiled in).
     #[arg(long)]
     write: bool,
+    /// With `--write`: write the threshold even when goal and non-goal frames are not separable
+    /// (the AUC's 95 % interval reaches 0.5); the source then says so.
+    #[arg(long)]
+    force: bool,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -67,11 +71,11 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&c)?);
     } else {
         println!(
-            "| encoder | query | episodes | positives | negatives | threshold | TPR | FPR | AUC | mean + | mean − |"
+            "| encoder | query | episodes | positives | negatives | threshold | TPR | FPR | AUC [95% CI] | mean + | mean − |"
         );
         println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
         println!(
-            "| {} | {} | {} | {} | {} | {:.3} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {} | {} | {} | {:.3} | {:.2} | {:.2} | {:.3} [{:.3}, {:.3}] | {:.3} | {:.3} |",
             c.encoder,
             c.query,
             c.episodes,
@@ -81,28 +85,45 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
             c.tpr,
             c.fpr,
             c.auc,
+            c.auc_ci.0,
+            c.auc_ci.1,
             c.positive_mean,
             c.negative_mean
         );
+    }
+    if !c.separable {
+        eprintln!(
+            "WARNING: goal and non-goal frames are NOT separable with this encoder and query (AUC {:.3}, 95 % interval [{:.3}, {:.3}] reaches 0.5): any threshold is no better than chance, and a policy using it switches to navigating on frames that do not show the goal",
+            c.auc, c.auc_ci.0, c.auc_ci.1
+        );
+    }
+    if a.write && !c.separable && !a.force {
+        bail!("--write: refused, the frames are not separable (AUC 95 % interval [{:.3}, {:.3}]); pass --force to write it anyway", c.auc_ci.0, c.auc_ci.1);
     }
     if a.write {
         let target = match &o.encoder {
             EncoderChoice::Onnx(m) => m.clone(),
             // The appearance encoder has no model.toml: its thresholds are a data file compiled in.
             EncoderChoice::Appearance => PathBuf::from(modnav_eval::calibrate::APPEARANCE_CALIBRATION),
+            EncoderChoice::GroundTruth => {
+                bail!("--write: ground-truth perception has a fixed threshold, nothing to write")
+            }
         };
         if !target.is_file() {
             bail!("--write: {} not found (for the appearance encoder, run from the repository root)", target.display());
         }
         let source = format!(
-            "modnav calibrate (max Youden's J, goal-view vs other-goal frames) on {}: {} episodes, {} / {} frames, TPR {:.2}, FPR {:.2}, AUC {:.3}",
+            "modnav calibrate (max Youden's J, goal-view vs other-goal frames) on {}: {} episodes, {} / {} frames, TPR {:.2}, FPR {:.2}, AUC {:.3} [95% CI {:.3}, {:.3}]{}",
             o.dataset.display(),
             c.episodes,
             c.positives,
             c.negatives,
             c.tpr,
             c.fpr,
-            c.auc
+            c.auc,
+            c.auc_ci.0,
+            c.auc_ci.1,
+            if c.separable { "" } else { " — NOT separable: no better than chance" }
         );
         modnav_eval::calibrate::write_threshold(&target, &a.query_mode, c.threshold, &source)?;
         eprintln!("wrote navigate_threshold.{} = {:.3} into {}", a.query_mode, c.threshold, target.display());

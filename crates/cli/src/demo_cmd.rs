@@ -14,7 +14,7 @@ pub struct DemoArgs {
     /// [default: out/demo, with --full out/full].
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Encoder: `conse` (the default: the ConSE text–image surrogate the set-up step installs, so the demo runs text, image and both queries), `appearance` (built in, no files, image queries only), `efficientnet` (installed by the set-up step) or a model.toml.
+    /// Encoder: `conse` (the default: the ConSE text–image surrogate the set-up step installs, so the demo runs text, image and both queries), `appearance` (built in, no files, image queries only), `efficientnet` (installed by the set-up step), `ground-truth` (perception from the semantic sensor: measures exploration and navigation apart from recognition; dynamic runs only) or a model.toml.
     #[arg(long, default_value = "conse")]
     encoder: String,
     /// Worker threads.

@@ -115,7 +115,7 @@ struct RunArgs {
     /// Navmesh cache folder.
     #[arg(long)]
     cache: Option<PathBuf>,
-    /// Encoder of the exploration policies: `appearance`, `efficientnet` or `conse` (installed by the set-up step; conse has a text tower) or a model.toml.
+    /// Encoder of the exploration policies: `appearance`, `efficientnet` or `conse` (installed by the set-up step; conse has a text tower), `ground-truth` (the semantic sensor says where the goal is: the GT-perception ablation) or a model.toml.
     #[arg(long, default_value = "appearance")]
     encoder: String,
     /// Query images: `catalog` (held-out models that fit the description, never the goal), `catalog-self` (the goal's own model: an upper bound), `web` (see --web-provider) or a folder DIR/<query>/*.jpg|png (`modnav retrieve --out DIR` writes it).

@@ -43,6 +43,12 @@ pub struct Calibration {
     pub fpr: f64,
     /// ROC area under the curve.
     pub auc: f64,
+    /// The AUC's 95 % interval (Hanley–McNeil; frames of one goal are not independent, so it is
+    /// if anything too narrow).
+    pub auc_ci: (f64, f64),
+    /// Whether goal and non-goal frames are separable at all: the interval lies above 0.5. When
+    /// not, the threshold is no better than chance and `modnav calibrate --write` refuses it.
+    pub separable: bool,
     /// Mean positive score.
     pub positive_mean: f64,
     /// Mean negative score.
@@ -80,6 +86,17 @@ pub fn separate(pos: &[f32], neg: &[f32]) -> Option<(f32, f64, f64, f64)> {
     Some((best.0, best.2, best.3, u / (pos.len() * neg.len()) as f64))
 }
 
+/// The 95 % interval of a ROC AUC from `pos` positives and `neg` negatives (Hanley & McNeil 1982:
+/// `SE² = (A(1−A) + (P−1)(Q1−A²) + (N−1)(Q2−A²)) / (P·N)`, `Q1 = A/(2−A)`, `Q2 = 2A²/(1+A)`),
+/// clamped to [0, 1].
+pub fn auc_interval(auc: f64, pos: usize, neg: usize) -> (f64, f64) {
+    let (p, n) = (pos.max(1) as f64, neg.max(1) as f64);
+    let (q1, q2) = (auc / (2.0 - auc), 2.0 * auc * auc / (1.0 + auc));
+    let var = (auc * (1.0 - auc) + (p - 1.0) * (q1 - auc * auc) + (n - 1.0) * (q2 - auc * auc)) / (p * n);
+    let half = 1.96 * var.max(0.0).sqrt();
+    ((auc - half).max(0.0), (auc + half).min(1.0))
+}
+
 /// The rotation facing from `from` towards `to` about +Y (Habitat: −Z forward).
 fn facing(from: Vec3, to: Vec3) -> Quat {
     let d = to - from;
@@ -89,6 +106,11 @@ fn facing(from: Vec3, to: Vec3) -> Quat {
 /// Calibrates on up to `episodes` episodes of `opts.dataset` (spread evenly), `views` view points
 /// per goal, with `opts`' encoder, query mode, image source and sensor resolution.
 pub fn calibrate(opts: &RunOptions, episodes: usize, views: usize) -> Result<Calibration, EvalError> {
+    if opts.encoder == crate::EncoderChoice::GroundTruth {
+        return Err(EvalError::EnvState(
+            "--encoder ground-truth: ground-truth perception reads the semantic sensor and navigates on any goal pixel; it has no threshold to calibrate".into(),
+        ));
+    }
     let ds = modnav_dataset::ObjectNavDataset::load(&opts.dataset)?;
     let all: Vec<EpisodeSpec> = ds.episodes().iter().filter_map(|e| crate::episodes::spec(e).ok()).collect();
     let stride = all.len().div_ceil(episodes.max(1)).max(1);
@@ -152,7 +174,10 @@ pub fn calibrate(opts: &RunOptions, episodes: usize, views: usize) -> Result<Cal
         )
     })?;
     let mean = |x: &[f32]| x.iter().map(|&v| v as f64).sum::<f64>() / x.len() as f64;
+    let auc_ci = auc_interval(auc, pos.len(), neg.len());
     Ok(Calibration {
+        auc_ci,
+        separable: auc_ci.0 > 0.5,
         encoder: encoder.name().to_string(),
         query: crate::queries::query_label(&RunOptions { policy: crate::PolicyKind::Imprint, ..opts.clone() })
             .unwrap_or_default(),
@@ -242,6 +267,14 @@ mod tests {
     fn youden_threshold_and_auc_by_hand() {
         // pos {0.9, 0.8, 0.4}, neg {0.5, 0.3, 0.2}: at 0.8 TPR 2/3 FPR 0 (J 0.667); at 0.4 TPR 1
         // FPR 1/3 (J 0.667, not larger); AUC = 8/9 (0.4 loses to 0.5 only).
+        // Hanley–McNeil by hand: A = 0.5, 10 + 10 → Q1 = Q2 = 1/3, SE² = (0.25 + 2·9·(1/3 − 0.25)) / 100.
+        let (lo, hi) = auc_interval(0.5, 10, 10);
+        let se = ((0.25 + 18.0 * (1.0 / 3.0 - 0.25)) / 100.0f64).sqrt();
+        assert!((lo - (0.5 - 1.96 * se)).abs() < 1e-9 && (hi - (0.5 + 1.96 * se)).abs() < 1e-9, "{lo} {hi}");
+        assert!((lo - 0.2407).abs() < 1e-3);
+        // Perfect separation on many frames: the interval is narrow and above 0.5.
+        let (lo, hi) = auc_interval(1.0, 200, 200);
+        assert!(lo > 0.99 && hi == 1.0);
         let (t, tpr, fpr, auc) = separate(&[0.9, 0.8, 0.4], &[0.5, 0.3, 0.2]).unwrap();
         assert!((t - 0.4).abs() < 1e-6 || (t - 0.8).abs() < 1e-6);
         assert!((tpr - fpr - 2.0 / 3.0).abs() < 1e-9);

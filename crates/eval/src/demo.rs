@@ -193,6 +193,7 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
         encoder.unwrap_or_else(|| match &opts.encoder {
             // No map policy ran (e.g. `--policies oracle`): name the encoder as chosen.
             EncoderChoice::Appearance => "appearance".into(),
+            EncoderChoice::GroundTruth => crate::ground_truth::NAME.into(),
             EncoderChoice::Onnx(p) => p.display().to_string(),
         })
     );
@@ -213,18 +214,26 @@ pub fn run_demo(opts: &DemoOptions, progress: DemoProgress<'_>) -> Result<DemoRe
 pub fn plan(opts: &DemoOptions) -> Result<Vec<(String, PolicyKind, Option<QueryMode>)>, EvalError> {
     // The encoder choice alone says whether it has a text tower (no model is loaded here).
     let supports_text = opts.encoder.supports_text();
-    let modes: Vec<QueryMode> =
-        if supports_text { vec![QueryMode::Text, QueryMode::Image, QueryMode::Both] } else { vec![QueryMode::Image] };
+    // Ground-truth perception embeds every query as the goal, so one mode says it all (text: no
+    // retrieval), and it has no static runs (a scene's static map is built before any goal is known).
+    let ground_truth = opts.encoder == EncoderChoice::GroundTruth;
+    let modes: Vec<QueryMode> = if ground_truth {
+        vec![QueryMode::Text]
+    } else if supports_text {
+        vec![QueryMode::Text, QueryMode::Image, QueryMode::Both]
+    } else {
+        vec![QueryMode::Image]
+    };
     let mut plan: Vec<(String, PolicyKind, Option<QueryMode>)> = vec![
         ("oracle".into(), PolicyKind::Oracle, None),
         // VLFM's text prompt where the encoder has a text tower, else image–frame similarity.
         ("frontier".into(), PolicyKind::Frontier, supports_text.then_some(QueryMode::Text)),
-        ("random".into(), PolicyKind::Random, Some(QueryMode::Image)),
+        ("random".into(), PolicyKind::Random, Some(if ground_truth { QueryMode::Text } else { QueryMode::Image })),
     ];
     for m in &modes {
         plan.push((format!("imprint-{}", crate::explore::mode_key(*m)), PolicyKind::Imprint, Some(*m)));
     }
-    for m in &modes {
+    for m in modes.iter().filter(|_| !ground_truth) {
         plan.push((format!("imprint-static-{}", crate::explore::mode_key(*m)), PolicyKind::ImprintStatic, Some(*m)));
     }
     if let Some(bad) = opts.only.iter().find(|n| !plan.iter().any(|p| &p.0 == *n)) {
@@ -269,6 +278,30 @@ pub fn tables(runs: &[DemoRun]) -> String {
             let _ = write!(out, " {} | {} |", pct(&a.success), pct(&a.spl));
         }
         let _ = writeln!(out, " {:.0} |", r.summary.overall.steps.mean);
+    }
+    let _ = writeln!(out, "\n### Why the dynamic episodes ended (failure taxonomy, `diagnostics` in results.jsonl)\n");
+    let classes = crate::explore::diagnose::Failure::ALL;
+    let _ = writeln!(
+        out,
+        "| policy | query | {} | collisions % of steps | most in a row |",
+        classes.iter().map(|f| f.key()).collect::<Vec<_>>().join(" | ")
+    );
+    let _ = writeln!(out, "|---|---|{}---:|---:|", "---:|".repeat(classes.len()));
+    for r in runs.iter().filter(|r| r.policy != PolicyKind::ImprintStatic) {
+        let mode = r.mode.map(crate::explore::mode_key).unwrap_or("–");
+        let s = &r.summary;
+        let _ = write!(out, "| {} | {mode} |", r.policy.name());
+        for f in classes {
+            match (s.failures.is_empty(), s.failures.get(f.key())) {
+                (true, _) => out.push_str(" – |"),
+                (false, n) => {
+                    let _ = write!(out, " {} |", n.unwrap_or(&0));
+                }
+            }
+        }
+        let share = s.collision_share.map_or("–".to_string(), |c| format!("{:.1}", 100.0 * c));
+        let run = s.longest_collision_run.map_or("–".to_string(), |n| n.to_string());
+        let _ = writeln!(out, " {share} | {run} |");
     }
     let _ = writeln!(out, "\n### Static IMPRINT (shaped like Table 7.2): whole scene mapped, top-k cells\n");
     let _ = writeln!(out, "| query | top-k | SR@1 m % | SR@2 m % | SR@3 m % | DTG m |");

@@ -35,6 +35,7 @@ pub mod demo;
 pub mod env;
 pub mod episodes;
 pub mod explore;
+pub mod ground_truth;
 pub mod media;
 pub mod options;
 pub mod policy;

@@ -168,6 +168,10 @@ pub enum EncoderChoice {
     Appearance,
     /// An ONNX model described by this `model.toml`.
     Onnx(PathBuf),
+    /// Ground-truth perception from the semantic sensor (`--encoder ground-truth`): measures
+    /// exploration and navigation apart from recognition ([`crate::ground_truth`]).
+    #[serde(rename = "ground-truth")]
+    GroundTruth,
 }
 
 /// Where query images come from.
@@ -300,7 +304,8 @@ impl WebOptions {
 impl EncoderChoice {
     /// `appearance` (built in), `efficientnet` (the image model the set-up step installs under
     /// `.tools/models/efficientnet-lite0/`), `conse` (the ConSE text–image surrogate it installs
-    /// under `.tools/models/conse/`) or the path of a `model.toml`.
+    /// under `.tools/models/conse/`), `ground-truth` (perception from the semantic sensor, the "GT
+    /// semantics" ablation) or the path of a `model.toml`.
     pub fn from_name(name: &str) -> Result<Self, EvalError> {
         let installed = |dir: &str, what: &str| {
             let m = modnav_core::fs::tools_dir().map(|t| t.join("models").join(dir).join("model.toml"));
@@ -317,6 +322,7 @@ impl EncoderChoice {
         };
         match name {
             "appearance" => Ok(EncoderChoice::Appearance),
+            crate::ground_truth::NAME => Ok(EncoderChoice::GroundTruth),
             "efficientnet" => installed("efficientnet-lite0", "the EfficientNet-Lite0 model"),
             "conse" => installed("conse", "the ConSE surrogate (EfficientNet-Lite0 × all-MiniLM-L6-v2)"),
             path => Ok(EncoderChoice::Onnx(PathBuf::from(path))),
@@ -328,6 +334,7 @@ impl EncoderChoice {
         Ok(match self {
             EncoderChoice::Appearance => std::sync::Arc::new(modnav_embed::AppearanceEncoder),
             EncoderChoice::Onnx(p) => std::sync::Arc::new(modnav_embed::OnnxEncoder::open(p)?),
+            EncoderChoice::GroundTruth => std::sync::Arc::new(crate::ground_truth::GroundTruthEncoder),
         })
     }
 
@@ -335,6 +342,7 @@ impl EncoderChoice {
     pub fn supports_text(&self) -> bool {
         match self {
             EncoderChoice::Appearance => false,
+            EncoderChoice::GroundTruth => true,
             EncoderChoice::Onnx(p) => {
                 modnav_embed::manifest::Manifest::read(p).map(|m| m.text.is_some()).unwrap_or(false)
             }

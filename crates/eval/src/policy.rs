@@ -110,6 +110,11 @@ pub trait Policy: Send {
     fn map_bytes(&self) -> Option<usize> {
         None
     }
+    /// What the episode did, for `results.jsonl`'s `diagnostics` (read after
+    /// [`Policy::finish`]); `None` for policies that keep no record.
+    fn diagnostics(&self) -> Option<serde_json::Value> {
+        None
+    }
     /// Called before each episode's reset with the worker's simulator (e.g. to map the scene).
     fn prepare(&mut self, _sim: &mut Simulator) {}
     /// A static policy's ranked predictions (world positions, scores): the episode takes no step

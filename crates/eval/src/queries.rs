@@ -73,6 +73,7 @@ pub fn query_label(opts: &RunOptions) -> Option<String> {
     use modnav_map::QueryMode;
     let encoder = match &opts.encoder {
         crate::EncoderChoice::Appearance => "appearance".to_string(),
+        crate::EncoderChoice::GroundTruth => "ground-truth (semantic sensor)".to_string(),
         crate::EncoderChoice::Onnx(p) => {
             modnav_embed::manifest::Manifest::read(p).map(|m| m.name).unwrap_or_else(|_| p.display().to_string())
         }
@@ -112,6 +113,9 @@ pub fn threshold_used(opts: &RunOptions) -> (f32, String) {
     }
     let mode = crate::explore::mode_key(opts.explore.query_mode);
     let (thr, src, file) = match &opts.encoder {
+        crate::EncoderChoice::GroundTruth => {
+            return (crate::ground_truth::THRESHOLD, "ground-truth perception: any goal pixel".into());
+        }
         crate::EncoderChoice::Appearance => {
             let (t, s) = modnav_embed::appearance::calibration();
             (t, s, modnav_embed::appearance::CALIBRATION_FILE.to_string())

@@ -169,6 +169,13 @@ pub struct Summary {
     /// What the policy's queries were made of, for goal-map policies (mode, image source — with
     /// `catalog-self`'s upper-bound label — and encoder); `None` for others and merged runs.
     pub query: Option<String>,
+    /// Why the episodes ended, by failure class (`success`, `never-saw-goal`, …), for policies
+    /// that record it (the exploration policies' `diagnostics`).
+    pub failures: BTreeMap<String, usize>,
+    /// Collided steps as a share of all steps of the episodes that ran.
+    pub collision_share: Option<f64>,
+    /// The most collisions in a row in one episode (policies that record it).
+    pub longest_collision_run: Option<u64>,
 }
 
 /// SR/SPL at each of `distances` from final DistanceToGoal, STOP and path length.
@@ -279,7 +286,29 @@ pub fn summarize(results: &[EpisodeResult]) -> Summary {
         ),
         peak_rss_mib: None,
         query: None,
+        failures: results
+            .iter()
+            .filter_map(|r| r.diagnostics.as_ref()?.get("failure")?.as_str().map(str::to_string))
+            .fold(BTreeMap::new(), |mut m, f| {
+                *m.entry(f).or_insert(0) += 1;
+                m
+            }),
+        collision_share: (steps > 0).then(|| results.iter().map(|r| r.collisions as f64).sum::<f64>() / steps as f64),
+        longest_collision_run: results
+            .iter()
+            .filter_map(|r| r.diagnostics.as_ref()?.get("longest_collision_run")?.as_u64())
+            .max(),
     }
+}
+
+/// The failure classes of [`Summary::failures`] as one line: `success 5, never-saw-goal 1, …`
+/// (in the taxonomy's order; classes with no episode left out).
+pub fn failure_line(s: &Summary) -> String {
+    crate::explore::diagnose::Failure::ALL
+        .iter()
+        .filter_map(|f| s.failures.get(f.key()).map(|n| format!("{} {n}", f.key())))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn pct(m: &MeanCi) -> String {
@@ -345,6 +374,13 @@ pub fn markdown(s: &Summary) -> String {
             s.d0_unreachable.len(),
             s.d0_unreachable
         );
+    }
+    if !s.failures.is_empty() {
+        let _ = writeln!(out, "\nWhy episodes ended: {}.", failure_line(s));
+    }
+    if let Some(c) = s.collision_share {
+        let run = s.longest_collision_run.map(|n| format!(", at most {n} in a row")).unwrap_or_default();
+        let _ = writeln!(out, "Collisions: {:.1} % of all steps{run}.", 100.0 * c);
     }
     let _ = writeln!(
         out,
@@ -502,6 +538,7 @@ mod tests {
             final_position: None,
             static_eval: None,
             agent_error: None,
+            diagnostics: None,
             actions: None,
         };
         // Stopped at 0.2 m (d0 4, path 5), at 0.7 m (d0 3, path 3), not stopped at 0.05 m.

@@ -84,6 +84,10 @@ pub struct EpisodeResult {
     /// External agents (`exec`, `onnx`): the actions taken, one letter each ([`action_letter`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub actions: Option<String>,
+    /// What an exploration policy did and why it failed (`explore::diagnose::Diagnostics`:
+    /// `goal_seen_step`, `switch_step`, `collisions`, `longest_collision_run`, `end`, `failure`, …).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diagnostics: Option<serde_json::Value>,
 }
 
 /// The letter of an action in [`EpisodeResult::actions`]: `S`top, `F`orward, `L`eft, `R`ight,
@@ -159,6 +163,7 @@ impl EpisodeResult {
             final_position: Some(final_position),
             static_eval: None,
             agent_error: None,
+            diagnostics: None,
             actions: None,
         }
     }
@@ -187,6 +192,7 @@ impl EpisodeResult {
             final_position: None,
             static_eval: None,
             agent_error: None,
+            diagnostics: None,
             actions: None,
         }
     }

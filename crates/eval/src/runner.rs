@@ -124,6 +124,11 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
     };
     let encoder: Arc<dyn modnav_embed::Encoder> = opts.encoder.open()?;
     let retrieve = crate::queries::retriever(opts, Some(opts.out.join(crate::queries::RETRIEVAL_LOG)))?;
+    if opts.policy == PolicyKind::ImprintStatic && opts.encoder == crate::EncoderChoice::GroundTruth {
+        return Err(EvalError::EnvState(
+            "--encoder ground-truth is for the dynamic policies (frontier, random, imprint): imprint-static maps each scene once, before any goal is known, so the semantic sensor cannot say which cells hold the goal".into(),
+        ));
+    }
     if opts.policy == PolicyKind::ImprintStatic {
         return Ok(Box::new(crate::static_map::StaticPolicy::new(
             opts.explore.clone(),
@@ -133,7 +138,8 @@ fn make_policy(opts: &RunOptions, maps: &Arc<crate::static_map::SceneMapCache>) 
             maps.clone(),
         )));
     }
-    Ok(Box::new(ExplorePolicy::new(kind, opts.explore.clone(), encoder, retrieve)))
+    let ground_truth = opts.encoder == crate::EncoderChoice::GroundTruth;
+    Ok(Box::new(ExplorePolicy::new(kind, opts.explore.clone(), encoder, retrieve).with_ground_truth(ground_truth)))
 }
 
 /// The simulator in `slot` for `scene_id`, switching scenes when needed and keeping the renderer
@@ -321,6 +327,7 @@ impl Worker {
         let mut result = EpisodeResult::of_episode(spec, self.policy.name(), m, final_position, timing);
         result.map_bytes = self.policy.map_bytes().map(|b| b as u64);
         result.agent_error = agent_error;
+        result.diagnostics = self.policy.diagnostics();
         result.actions = record.then_some(actions);
         let tm = Instant::now();
         let stem = opts.out.join("episodes").join(media::file_stem(&spec.key));
@@ -375,6 +382,7 @@ fn static_result(spec: &EpisodeSpec, policy: &dyn Policy, pred: &[(glam::Vec3, f
         stop_called: None,
         final_position: None,
         agent_error: None,
+        diagnostics: None,
         actions: None,
         static_eval: Some(StaticEval { predictions: pred.iter().map(|(p, s)| [p.x, p.y, p.z, *s]).collect(), top }),
     }

@@ -30,6 +30,7 @@ fn ep(key: &str, success: bool, spl: f64, d0: Option<f64>) -> EpisodeResult {
         final_position: None,
         static_eval: None,
         agent_error: None,
+        diagnostics: None,
         actions: None,
     }
 }

@@ -125,6 +125,21 @@ impl ObstacleMap {
         self.extent
     }
 
+    /// Marks the cell under map point `(x, y)` as an obstacle (dilated like a depth point's), e.g.
+    /// where a step collided with something depth did not show; returns whether it changed.
+    pub fn mark_obstacle(&mut self, x: f32, y: f32) -> bool {
+        let Some(c) = self.cfg.grid.cell_of(x, y) else { return false };
+        if self.obstacles.get(c) != Some(false) {
+            return false;
+        }
+        let k = self.cfg.kernel();
+        self.obstacles.set(c, true);
+        raster::stamp(&mut self.navigable, c, k, false);
+        grow(&mut self.extent, c, ((k | 1) / 2) as i32);
+        self.revision += 1;
+        true
+    }
+
     /// Raw obstacle cells.
     pub fn obstacles(&self) -> &BitGrid {
         &self.obstacles

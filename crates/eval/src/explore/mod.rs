@@ -11,21 +11,44 @@
 //! * explore: the frontier waypoint with the best score (value map at the waypoint; IMPRINT: mean
 //!   score of the 3 embedded cells nearest to it; random: a seeded random frontier, kept until it is
 //!   reached or gone);
-//! * navigate: when the best place's score is at least the threshold, or after `force_after`
-//!   steps, or when no frontier is left: go to the best place and STOP within `stop_radius` (1 m)
-//!   of it; a better place re-targets. The threshold is `threshold` when set, else the encoder's
-//!   calibrated [`Encoder::navigate_threshold`], else IMPRINT's 0.40 (BLIP-2's value).
+//! * navigate: when the best place's score is at least the threshold, or when no frontier is left
+//!   (or, with `force_after = N`, after N steps; off by default, as in the thesis): go to the
+//!   best place and STOP within `stop_radius` (1 m) of it; a better place re-targets. The
+//!   threshold is `threshold` when set, else the encoder's calibrated
+//!   [`Encoder::navigate_threshold`], else IMPRINT's 0.40 (BLIP-2's value).
+//!
+//! Getting there ([`plan`]): the follower goes to the point nearest the chosen place that the
+//! agent can reach on its own map (a place inside furniture or past a wall projects to its
+//! reachable side, within `target_reach_m`), and STOPs there when that is as near as the map lets
+//! it get. A plan that fails never ends the episode: the place (or frontier) is given up and the
+//! next best one chosen, or the agent goes on exploring. The own map keeps the agent's radius plus
+//! `clearance_m` clear of what it has mapped (at least the navmesh's erosion), maps obstacles from
+//! `obstacle_min_height` up (furniture the navmesh's climb blocks), and marks the spot a step
+//! collided with as an obstacle, then replans. Plans are also renewed whenever the map changed.
+//!
+//! Every episode records what it did and why it failed ([`diagnose`]).
 //!
 //! `random` is IMPRINT with its frontier scoring replaced by a seeded random choice (same grid,
 //! same switching and stopping): the ablation that shows what the similarity-guided exploration
 //! adds.
 //!
 //! The query is the category's retrieved images embedded with the run's encoder (`image` mode), as
-//! IMPRINT's image queries; text and both modes need an encoder with a text tower.
+//! IMPRINT's image queries; text and both modes need an encoder with a text tower. With
+//! `--encoder ground-truth` the frames' embeddings come from the semantic sensor instead
+//! ([`crate::ground_truth`]).
 
+mod decide;
+pub mod diagnose;
+mod options;
+mod view;
+pub use options::{mode_key, vlfm_prompt, ExploreOptions, FailedFrontier, VLFM_PROMPT};
+pub(crate) mod plan;
+
+use crate::ground_truth as gt;
 use crate::policy::{MapView, Policy, PolicyTiming, Similarity};
 use crate::EvalError;
-use glam::{Affine2, Vec2, Vec3};
+use diagnose::Diagnostics;
+use glam::Vec3;
 use modnav_core::{MapPose, Pose, Rgb8, Rng};
 use modnav_embed::Encoder;
 use modnav_map::embedding::{EmbeddingGridConfig, EmbeddingGridMap};
@@ -52,91 +75,20 @@ pub enum ExploreKind {
     Imprint,
 }
 
-/// Settings of the exploration policies.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ExploreOptions {
-    /// Navigate when the best place scores at least this (default: the encoder's calibrated value,
-    /// else IMPRINT's 0.40).
-    pub threshold: Option<f32>,
-    /// STOP within this distance of the target place, metres (the thesis: 1.0, inclusive).
-    pub stop_radius: f32,
-    /// Force navigation to the best place after this many steps.
-    pub force_after: u32,
-    /// Initial left turns.
-    pub look_around: u32,
-    /// Re-plan every this many steps.
-    pub replan_every: u32,
-    /// Retrieved images per query.
-    pub images: usize,
-    /// Query vectors used.
-    pub query_mode: QueryMode,
-    /// Reduction of the similarities.
-    pub reduction: Reduction,
-    /// IMPRINT cell size, metres.
-    pub cell_m: f32,
-    /// Side of the square maps centred on the start, metres (VLFM: 50).
-    pub map_size_m: f32,
-    /// How IMPRINT scores a frontier: `{ mean_of_nearest = 3 }` (the thesis code) or `"own_cell"`
-    /// (the thesis text).
-    pub place_score: modnav_map::PlaceScore,
-    /// `frontier`'s text prompt in the text and both modes (`{}` = the target): VLFM's.
-    pub vlfm_prompt: String,
-    /// Back-project every this-many-th depth pixel and row into the maps (default: the widest
-    /// step that still hits every 5 cm obstacle cell in range, [`SensorSpec::pixel_stride`]: 1 at
-    /// 160×120, 3 at 640×480); 1 projects every pixel.
-    pub pixel_stride: Option<u32>,
-}
+/// Ranked places looked at past the given-up ones.
+const PLACES: usize = 64;
 
-impl Default for ExploreOptions {
-    fn default() -> Self {
-        Self {
-            threshold: None,
-            stop_radius: 1.0,
-            force_after: 400,
-            look_around: 12,
-            replan_every: 6,
-            images: 15,
-            query_mode: QueryMode::Image,
-            reduction: Reduction::Mean,
-            cell_m: 1.0,
-            map_size_m: 50.0,
-            place_score: modnav_map::PlaceScore::MeanOfNearest(3),
-            vlfm_prompt: VLFM_PROMPT.into(),
-            pixel_stride: None,
-        }
-    }
-}
+/// The place being navigated to is kept while it scores at least this share of the best.
+const KEEP_PLACE: f32 = 0.5;
 
-/// VLFM's text prompt (its value map scores frames against it); `{}` is the target.
-pub const VLFM_PROMPT: &str = "Seems like there is a {} ahead.";
-
-/// `template` (e.g. [`VLFM_PROMPT`]) for a target: `{}` replaced by the long-tail description
-/// without its `Category: ` prefix.
-pub fn vlfm_prompt(template: &str, category: &str) -> String {
-    let target = category.split_once(": ").map_or(category, |(_, d)| d).trim();
-    template.replace("{}", target)
-}
-
-/// The key of a query mode in `navigate_threshold` tables: `image`, `text`, `both`.
-pub fn mode_key(m: QueryMode) -> &'static str {
-    match m {
-        QueryMode::Text => "text",
-        QueryMode::Image => "image",
-        QueryMode::Both => "both",
-    }
-}
+/// Ground-truth goal points are kept on cells of this side, metres.
+const GOAL_POINT_CELL: f32 = 0.1;
 
 /// IMPRINT's navigate threshold (for BLIP-2's unprojected features; mapping-methods.md §5.4).
 pub const IMPRINT_THRESHOLD: f32 = 0.40;
 
 /// Images for a category in a scene (the run's retrieval source).
 pub type Retriever = Arc<dyn Fn(&Simulator, &str, usize) -> Result<Vec<Rgb8>, EvalError> + Send + Sync>;
-
-/// Colours of the agent's own map in pictures and videos.
-const OBSTACLE: [u8; 3] = [20, 20, 20];
-const NOT_NAVIGABLE: [u8; 3] = [120, 120, 120];
-const EXPLORED: [u8; 3] = [175, 210, 245];
 
 /// An exploration policy.
 pub struct ExplorePolicy {
@@ -165,7 +117,42 @@ pub struct ExplorePolicy {
     pub timing: PolicyTiming,
     /// Why the last episode could not set up its query, if it could not.
     pub setup_error: Option<EvalError>,
+    /// Perception from the semantic sensor instead of the encoder ([`crate::ground_truth`]).
+    ground_truth: bool,
+    /// The episode's goal instance ids and positions (world).
+    goal_ids: Vec<i64>,
+    goal_positions: Vec<Vec3>,
+    /// Goal points seen (map frame, 10 cm cells): ground-truth `frontier`'s detections.
+    goal_points: std::collections::BTreeSet<(i32, i32)>,
+    /// The chosen place while navigating (map frame); `target` is where the follower goes.
+    place: Option<(f32, f32)>,
+    /// Places and frontiers given up (map frame).
+    given_up: Vec<(f32, f32)>,
+    /// Frontiers given up since the last time every frontier was (map frame).
+    given_up_frontiers: Vec<(f32, f32)>,
+    /// The obstacle map revision the current plan was made at.
+    plan_revision: u64,
+    /// What the episode did.
+    diag: Diagnostics,
+    /// Poses (position, yaw) whose forward move collided, while the agent stays there.
+    blocked: Vec<(Vec3, f32)>,
+    /// Failed plans to the current place.
+    place_failures: u32,
+    /// Points a step collided on the way to (map frame): blocked for planning.
+    bumps: Vec<(f32, f32)>,
 }
+
+fn yaw_of(q: glam::Quat) -> f32 {
+    modnav_core::frame::yaw_of(q)
+}
+
+/// |a − b| as an angle, radians in [0, π].
+fn angle_diff(a: f32, b: f32) -> f32 {
+    ((a - b + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI).abs()
+}
+
+/// Given-up places and frontiers are avoided within this distance, metres.
+const GIVE_UP_RADIUS: f32 = 0.75;
 
 impl ExplorePolicy {
     /// A policy of `kind` with `encoder` and `retrieve`.
@@ -192,7 +179,46 @@ impl ExplorePolicy {
             frontier_cache: None,
             timing: PolicyTiming::default(),
             setup_error: None,
+            ground_truth: false,
+            goal_ids: Vec::new(),
+            goal_positions: Vec::new(),
+            goal_points: Default::default(),
+            place: None,
+            given_up: Vec::new(),
+            given_up_frontiers: Vec::new(),
+            plan_revision: 0,
+            diag: Diagnostics::default(),
+            blocked: Vec::new(),
+            place_failures: 0,
+            bumps: Vec::new(),
         }
+    }
+
+    /// Perceives from the semantic sensor (`--encoder ground-truth`) instead of the encoder.
+    pub fn with_ground_truth(mut self, on: bool) -> Self {
+        self.ground_truth = on;
+        self
+    }
+
+    /// A turn towards the current target (left when there is none).
+    fn turn_towards_target(&self, obs: &Observation) -> Action {
+        let Some(t) = self.target else { return Action::TurnLeft };
+        let w = MapPose::point_to_world(Vec3::new(t.0, t.1, 0.0), &self.start);
+        let d = w - obs.state.position;
+        // Habitat: yaw about +Y, forward −Z; the heading to `d` is atan2(−dx, −dz).
+        let want = (-d.x).atan2(-d.z);
+        let diff = (want - yaw_of(obs.state.rotation) + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
+            - std::f32::consts::PI;
+        if diff >= 0.0 {
+            Action::TurnLeft
+        } else {
+            Action::TurnRight
+        }
+    }
+
+    /// What the current episode did so far.
+    pub fn diagnostics(&self) -> &Diagnostics {
+        &self.diag
     }
 
     /// The IMPRINT grid of the current episode.
@@ -215,41 +241,62 @@ impl ExplorePolicy {
         self.start
     }
 
-    /// The goal map's similarity to the query in the world frame: IMPRINT's grid (and random's)
-    /// per cell, the value map's values where it has confidence.
-    fn similarity_view(&self) -> Option<Similarity<'_>> {
-        let to_map = MapPose::points_from_world(&self.start);
-        let q = self.query.as_ref()?;
-        if let Some(g) = &self.grid {
-            return Similarity::of_cells(g.scores(), g.config().cells, to_map, q.mode);
-        }
-        let v = self.value.as_ref()?;
-        let (values, conf) = (v.values(), v.confidences());
-        let range = values
-            .data
-            .iter()
-            .zip(&conf.data)
-            .filter(|(_, c)| **c > 0.0)
-            .fold((f32::MAX, f32::MIN), |(a, b), (s, _)| (a.min(*s), b.max(*s)));
-        let score = move |p: Vec3| {
-            let m = to_map(p);
-            let c = values.spec.cell_of(m.x, m.y)?;
-            (conf.get(c)? > 0.0).then(|| values.get(c)).flatten()
-        };
-        (range.0 <= range.1).then(|| Similarity { score: Box::new(score), range, query: q.mode.label().to_string() })
-    }
-
     fn map_xy(&self, world: Vec3) -> (f32, f32) {
         let p = MapPose::point_from_world(world, &self.start);
         (p.x, p.y)
     }
 
-    /// The best place to go and its score.
-    fn best_place(&self) -> Option<((f32, f32), f32)> {
-        match self.kind {
-            ExploreKind::Imprint | ExploreKind::Random => self.grid.as_ref()?.top_k(1).first().map(|t| (t.1, t.2)),
-            ExploreKind::Frontier => self.value.as_ref()?.top_k(1).first().map(|t| (t.1, t.2)),
+    /// Whether `xy` (map frame) lies near a given-up place or frontier.
+    fn is_given_up(&self, xy: (f32, f32)) -> bool {
+        self.given_up.iter().any(|g| (g.0 - xy.0).hypot(g.1 - xy.1) < GIVE_UP_RADIUS)
+    }
+
+    /// Whether frontier `xy` (map frame) lies near a given-up one.
+    fn frontier_given_up(&self, xy: (f32, f32)) -> bool {
+        self.given_up_frontiers.iter().any(|g| (g.0 - xy.0).hypot(g.1 - xy.1) < GIVE_UP_RADIUS)
+    }
+
+    /// The best place to go and its score, past the given-up ones. Ground-truth `frontier` goes to
+    /// the seen goal point nearest the agent (VLFM's detector), scored 1.
+    fn best_place(&self, agent: (f32, f32), threshold: f32) -> Option<((f32, f32), f32)> {
+        if self.ground_truth && self.kind == ExploreKind::Frontier {
+            if let (true, Some(p)) = (self.navigating, self.place) {
+                let cell = ((p.0 / GOAL_POINT_CELL).floor() as i32, (p.1 / GOAL_POINT_CELL).floor() as i32);
+                if self.goal_points.contains(&cell) && !self.is_given_up(p) {
+                    return Some((p, 1.0));
+                }
+            }
+            return self
+                .goal_points
+                .iter()
+                .map(|&(x, y)| ((x as f32 + 0.5) * GOAL_POINT_CELL, (y as f32 + 0.5) * GOAL_POINT_CELL))
+                .filter(|p| !self.is_given_up(*p))
+                .min_by(|a, b| {
+                    let (da, db) = ((a.0 - agent.0).hypot(a.1 - agent.1), (b.0 - agent.0).hypot(b.1 - agent.1));
+                    da.total_cmp(&db)
+                })
+                .map(|p| (p, 1.0));
         }
+        let ranked = match self.kind {
+            ExploreKind::Imprint | ExploreKind::Random => self.grid.as_ref()?.top_k(PLACES),
+            ExploreKind::Frontier => self.value.as_ref()?.top_k(PLACES),
+        };
+        let mut open = ranked.into_iter().map(|t| (t.1, t.2)).filter(|(xy, _)| !self.is_given_up(*xy));
+        let best = open.next()?;
+        // Hysteresis: the place being navigated to stays chosen while it still passes the
+        // threshold and scores at least `KEEP_PLACE` of the best (scores move as each new frame is
+        // averaged in, and two close cells would otherwise trade places at every turn).
+        if let (true, Some(p)) = (self.navigating, self.place) {
+            if p == best.0 {
+                return Some(best);
+            }
+            if let Some(kept) =
+                open.find(|(xy, _)| *xy == p).filter(|(_, s)| *s >= threshold && *s >= KEEP_PLACE * best.1)
+            {
+                return Some(kept);
+            }
+        }
+        Some(best)
     }
 
     fn frontier_scores(&self, fs: &[modnav_map::interface::Frontier]) -> Vec<f32> {
@@ -267,49 +314,9 @@ impl ExplorePolicy {
         }
     }
 
-    /// A GridSpace over a window of the obstacle map's navigable layer, planning to `goal`.
+    /// The follower's space from `agent` to `goal` on the own map (map frame).
     fn plan_to(&self, agent: (f32, f32), goal: (f32, f32)) -> Option<GridSpace> {
-        let om = self.obstacle.as_ref()?;
-        let nav = om.navigable();
-        let spec = nav.spec;
-        let (ca, cg) = (spec.cell_of(agent.0, agent.1)?, spec.cell_of(goal.0, goal.1)?);
-        // Window: every cell the map changed, agent and goal, plus a 1 m margin.
-        let (mut lo, mut hi) = ((ca.ix.min(cg.ix), ca.iy.min(cg.iy)), (ca.ix.max(cg.ix), ca.iy.max(cg.iy)));
-        if let Some((a, b)) = om.extent() {
-            lo = (lo.0.min(a.ix), lo.1.min(a.iy));
-            hi = (hi.0.max(b.ix), hi.1.max(b.iy));
-        }
-        let m = (1.0 / spec.cell_m).ceil() as i32;
-        let (x0, y0) = ((lo.0 - m).max(0), (lo.1 - m).max(0));
-        let (x1, y1) = ((hi.0 + m).min(spec.width as i32 - 1), (hi.1 + m).min(spec.height as i32 - 1));
-        let (w, h) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
-        let mut free = vec![false; w * h];
-        for r in 0..h {
-            for c in 0..w {
-                let cell = modnav_map::grid::Cell { ix: x0 + c as i32, iy: y0 + r as i32 };
-                free[r * w + c] = nav.get(cell).unwrap_or(false);
-            }
-        }
-        // The agent's own cell is always free (it stands there).
-        let (ac, ar) = ((ca.ix - x0) as usize, (ca.iy - y0) as usize);
-        free[ar * w + ac] = true;
-        // World (x, z) → window (column, row): affine, found from three points.
-        let f = |p: Vec3| {
-            let (x, y) = self.map_xy(p);
-            Vec2::new(
-                x / spec.cell_m + spec.origin_x as f32 - x0 as f32,
-                y / spec.cell_m + spec.origin_y as f32 - y0 as f32,
-            )
-        };
-        let o = f(self.start.position);
-        let ex = f(self.start.position + Vec3::X) - o;
-        let ez = f(self.start.position + Vec3::Z) - o;
-        let world_to_grid = Affine2::from_mat2_translation(
-            glam::Mat2::from_cols(ex, ez),
-            o - ex * self.start.position.x - ez * self.start.position.z,
-        );
-        let gw = MapPose::point_to_world(Vec3::new(goal.0, goal.1, 0.0), &self.start);
-        Some(GridSpace::new(free, w, h, spec.cell_m, world_to_grid, &[gw]))
+        Some(plan::Window::new(self.obstacle.as_ref()?, agent, goal, &self.bumps)?.space(&self.start, goal))
     }
 
     fn setup_query(&mut self, spec: &EpisodeSpec, sim: &Simulator) -> Result<Query, EvalError> {
@@ -368,6 +375,12 @@ impl Policy for ExplorePolicy {
         true
     }
 
+    fn sensors(&self) -> modnav_render::Sensors {
+        // The semantic sensor is ground truth: the policy reads it only with ground-truth
+        // perception; the failure taxonomy (did it ever see the goal?) reads it always.
+        modnav_render::Sensors { rgb: true, depth: true, semantic: true }
+    }
+
     fn setup_error(&self) -> Option<&EvalError> {
         self.setup_error.as_ref()
     }
@@ -377,45 +390,7 @@ impl Policy for ExplorePolicy {
     }
 
     fn map_view(&self, with_similarity: bool) -> Option<MapView<'_>> {
-        let om = self.obstacle.as_ref()?;
-        let (obs, nav, ex) = (om.obstacles(), om.navigable(), om.explored());
-        let spec = obs.spec;
-        let to_map = MapPose::points_from_world(&self.start);
-        let cell = move |p: Vec3| {
-            let m = to_map(p);
-            spec.cell_of(m.x, m.y)
-        };
-        let layer = move |p: Vec3| {
-            let c = cell(p)?;
-            if obs.get(c) == Some(true) {
-                Some(OBSTACLE)
-            } else if nav.get(c) == Some(false) {
-                Some(NOT_NAVIGABLE)
-            } else if ex.get(c) == Some(true) {
-                Some(EXPLORED)
-            } else {
-                None
-            }
-        };
-        let world = |xy: (f32, f32)| MapPose::point_to_world(Vec3::new(xy.0, xy.1, 0.0), &self.start);
-        let top: Vec<Vec3> = match (&self.grid, &self.value) {
-            (Some(g), _) => g.top_k(3).into_iter().map(|t| world(t.1)).collect(),
-            (None, Some(v)) => v.top_k(3).into_iter().map(|t| world(t.1)).collect(),
-            _ => Vec::new(),
-        };
-        let similarity = if with_similarity { self.similarity_view() } else { None };
-        Some(MapView {
-            layer: Some(Box::new(layer)),
-            legend: vec![
-                ("obstacle (agent's map)", OBSTACLE),
-                ("not navigable (agent's map)", NOT_NAVIGABLE),
-                ("explored (agent's map)", EXPLORED),
-            ],
-            frontiers: self.frontiers.iter().map(|f| world(*f)).collect(),
-            top,
-            target: self.target.map(|t| (world(t), self.navigating)),
-            similarity,
-        })
+        self.view(with_similarity)
     }
 
     fn map_bytes(&self) -> Option<usize> {
@@ -431,7 +406,8 @@ impl Policy for ExplorePolicy {
         let fine = modnav_map::grid::GridSpec::centred(0.05, self.opts.map_size_m, modnav_map::grid::Centring::Corner);
         let mut ocfg = ObstacleMapConfig::vlfm_hm3d(sensor);
         ocfg.grid = fine;
-        ocfg.agent_radius = c.radius;
+        ocfg.agent_radius = c.radius + self.opts.clearance_m;
+        ocfg.min_height = self.opts.obstacle_min_height;
         ocfg.max_height = c.height;
         self.obstacle = Some(ObstacleMap::new(ocfg));
         self.value = (self.kind == ExploreKind::Frontier).then(|| {
@@ -457,6 +433,17 @@ impl Policy for ExplorePolicy {
         self.timing = PolicyTiming::default();
         self.setup_error = None;
         self.query = None;
+        self.goal_ids = spec.goal_object_ids.clone();
+        self.goal_positions = spec.goal_positions.clone();
+        self.goal_points.clear();
+        self.place = None;
+        self.given_up.clear();
+        self.given_up_frontiers.clear();
+        self.plan_revision = 0;
+        self.diag = Diagnostics::default();
+        self.blocked.clear();
+        self.place_failures = 0;
+        self.bumps.clear();
         match self.setup_query(spec, sim) {
             Ok(q) => {
                 if let Some(g) = &mut self.grid {
@@ -472,16 +459,30 @@ impl Policy for ExplorePolicy {
 
     fn act(&mut self, obs: &Observation, sim: &Simulator) -> Action {
         self.steps += 1;
+        if self.steps > 1 {
+            self.diag.step(obs.collided);
+        }
         if self.setup_error.is_some() {
             return Action::Stop;
         }
         let (Some(rgb), Some(depth)) = (&obs.rgb, &obs.depth) else { return Action::Stop };
+        let goal_pixels = obs.semantic.as_ref().map_or(0, |s| gt::goal_pixels(s, &self.goal_ids));
+        if goal_pixels > 0 && self.diag.goal_seen_step.is_none() {
+            self.diag.goal_seen_step = Some(self.steps);
+        }
         let here = self.map_xy(obs.state.position);
         self.trail.push(here);
         let cam = MapPose::from_world(&obs.camera, &self.start);
         let pose = CameraPose { x: cam.x, y: cam.y, z: cam.z, yaw: cam.yaw, pitch: obs.state.tilt };
         let t0 = Instant::now();
-        let emb = self.encoder.embed_images(std::slice::from_ref(rgb)).ok().map(|mut v| v.remove(0));
+        let (emb, patches) = match (&obs.semantic, self.ground_truth) {
+            (Some(sem), true) => (
+                Some(gt::frame_embedding(sem, &self.goal_ids)),
+                (self.grid.is_some()).then(|| gt::patch_embeddings(sem, &self.goal_ids, gt::PATCHES)),
+            ),
+            (None, true) => (None, None),
+            (_, false) => (self.encoder.embed_images(std::slice::from_ref(rgb)).ok().map(|mut v| v.remove(0)), None),
+        };
         self.timing.encode_s += t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         // One back-projection feeds every map (they share the sensor).
@@ -493,13 +494,38 @@ impl Policy for ExplorePolicy {
         if let (Some(om), Some(geo)) = (&mut self.obstacle, &geo) {
             let _ = om.update_geometry(rgb, geo, &Payload::None);
         }
+        // A step that collided hit something the map does not show: the point it could not step
+        // to is blocked for planning from now on (one cell around it, not dilated: a doorway stays
+        // open), and the plan is renewed.
+        if obs.collided {
+            let ahead = obs.state.position + obs.state.rotation * Vec3::NEG_Z * sim.config.forward_step;
+            self.bumps.push(self.map_xy(ahead));
+            self.plan = None;
+        }
+        if let (true, Some(sem), Some(geo), true) =
+            (self.ground_truth, &obs.semantic, &geo, goal_pixels > 0 && self.kind == ExploreKind::Frontier)
+        {
+            for p in &geo.points {
+                if gt::goal_pixels_at(sem, &self.goal_ids, p.u, p.v) {
+                    let c = ((p.p.x / GOAL_POINT_CELL).floor() as i32, (p.p.y / GOAL_POINT_CELL).floor() as i32);
+                    self.goal_points.insert(c);
+                }
+            }
+        }
         let tg = Instant::now();
         if let (Some(vm), Some(e), Some(q), Some(geo)) = (&mut self.value, &emb, &self.query, &geo) {
             let s = score(q, e);
             let _ = vm.update_geometry(rgb, geo, &Payload::Score(s));
         }
-        if let (Some(g), Some(e), Some(geo)) = (&mut self.grid, &emb, &geo) {
-            let _ = g.update_geometry(rgb, geo, &Payload::Global(e));
+        if let (Some(g), Some(geo)) = (&mut self.grid, &geo) {
+            let payload = match (&patches, &emb) {
+                (Some(p), _) => Some(Payload::Patches { grid: gt::PATCHES, dim: 2, data: p }),
+                (None, Some(e)) => Some(Payload::Global(e)),
+                (None, None) => None,
+            };
+            if let Some(payload) = payload {
+                let _ = g.update_geometry(rgb, geo, &payload);
+            }
         }
         self.timing.goal_map_s += tg.elapsed().as_secs_f64();
         self.timing.map_s += t1.elapsed().as_secs_f64();
@@ -507,90 +533,30 @@ impl Policy for ExplorePolicy {
             return Action::TurnLeft;
         }
         let t2 = Instant::now();
-        let action = self.decide(obs, sim);
+        let mut action = self.decide(obs);
+        // Never the same blocked move twice: after a collision, a forward move from the same
+        // pose and heading turns instead (towards the target), whatever the plan says.
+        if obs.collided {
+            self.blocked.push((obs.state.position, yaw_of(obs.state.rotation)));
+        } else if self.blocked.first().is_some_and(|b| b.0.distance(obs.state.position) > 0.01) {
+            self.blocked.clear();
+        }
+        let yaw = yaw_of(obs.state.rotation);
+        if action == Action::MoveForward
+            && self.blocked.iter().any(|b| b.0.distance(obs.state.position) <= 0.01 && angle_diff(b.1, yaw) < 0.05)
+        {
+            action = self.turn_towards_target(obs);
+        }
         self.timing.plan_s += t2.elapsed().as_secs_f64();
         action
     }
-}
 
-impl ExplorePolicy {
-    fn decide(&mut self, obs: &Observation, _sim: &Simulator) -> Action {
-        let agent = self.map_xy(obs.state.position);
-        // Extracted again only when the map changed since the last decision (the same frontiers).
-        let revision = self.obstacle.as_ref().map(|o| o.revision());
-        if self.frontier_cache.as_ref().map(|c| c.0) != revision {
-            self.frontier_cache = self.obstacle.as_ref().map(|o| (o.revision(), std::sync::Arc::new(o.frontiers())));
-        }
-        // Shared, not copied: the list is read while `self` is borrowed mutably below.
-        let frontiers = self.frontier_cache.as_ref().map(|c| c.1.clone()).unwrap_or_default();
-        self.frontiers.clear();
-        self.frontiers.extend(frontiers.iter().map(|f| f.xy));
-        // Navigate to the best place when it is good enough, late, or nothing is left to explore.
-        let best = self.best_place();
-        let mode = mode_key(self.opts.query_mode);
-        let threshold = self.opts.threshold.or(self.encoder.navigate_threshold(mode)).unwrap_or(IMPRINT_THRESHOLD);
-        let go = best.filter(|(_, s)| *s >= threshold || self.steps >= self.opts.force_after || frontiers.is_empty());
-        if let Some((xy, _)) = go {
-            if self.target != Some(xy) || !self.navigating {
-                self.plan = None;
-            }
-            self.target = Some(xy);
-            self.navigating = true;
-        } else if self.navigating {
-            self.navigating = false;
-            self.target = None;
-            self.plan = None;
-        }
-        if self.navigating {
-            let t = self.target.unwrap_or(agent);
-            if (t.0 - agent.0).hypot(t.1 - agent.1) <= self.opts.stop_radius {
-                return Action::Stop;
-            }
-        } else {
-            // Keep the current frontier while it exists and is not reached.
-            let keep = self.target.filter(|t| {
-                frontiers.iter().any(|f| (f.xy.0 - t.0).hypot(f.xy.1 - t.1) < 0.5)
-                    && (t.0 - agent.0).hypot(t.1 - agent.1) > 0.5
-            });
-            let choice = match keep {
-                Some(t) if self.kind == ExploreKind::Random => Some(t),
-                _ if frontiers.is_empty() => None,
-                _ if self.kind == ExploreKind::Random => Some(frontiers[self.rng.below(frontiers.len())].xy),
-                _ => frontiers
-                    .iter()
-                    .zip(self.frontier_scores(&frontiers))
-                    .map(|(f, s)| (f.xy, s))
-                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0 .0.total_cmp(&a.0 .0)))
-                    .map(|(xy, _)| xy),
-            };
-            match choice {
-                None => return Action::Stop,
-                Some(xy) => {
-                    if self.target != Some(xy) {
-                        self.plan = None;
-                    }
-                    self.target = Some(xy);
-                }
-            }
-        }
-        let target = self.target.unwrap_or(agent);
-        let stale = self.plan.as_ref().is_none_or(|(_, at)| self.steps >= at + self.opts.replan_every);
-        if stale {
-            self.plan = self.plan_to(agent, target).map(|g| (g, self.steps));
-        }
-        let Some((space, _)) = &self.plan else { return Action::TurnLeft };
-        match self.follower.next_action(space, obs.state.position, obs.state.rotation) {
-            Some(Action::Stop) | None if self.navigating => {
-                // As close to the goal place as the agent's own map lets it get.
-                Action::Stop
-            }
-            Some(Action::Stop) | None => {
-                // Reached (or cannot reach) a frontier: look around and pick another one.
-                self.target = None;
-                self.plan = None;
-                Action::TurnLeft
-            }
-            Some(a) => a,
-        }
+    fn finish(&mut self, m: &modnav_sim::Measures) {
+        self.diag.collisions = m.collisions;
+        self.diag.classify(m.success, m.stop_called);
+    }
+
+    fn diagnostics(&self) -> Option<serde_json::Value> {
+        serde_json::to_value(&self.diag).ok()
     }
 }

@@ -4,6 +4,10 @@
 # query mode, and writes them with their source (`modnav calibrate --write`):
 # assets/calibration/{appearance,efficientnet-lite0,conse}.toml (appearance: compiled in; the others:
 # applied to the installed model.toml by scripts/setup-deps.sh). ~5 minutes on 2 cores.
+# `--force`: a threshold is written even where goal and non-goal frames are not separable (the
+# AUC's 95 % interval reaches 0.5; `modnav calibrate` says so loudly and refuses without it), so
+# that every policy has one; its recorded source then says "NOT separable", and so does every
+# summary that uses it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-deps.sh
@@ -19,7 +23,7 @@ for run in appearance:image efficientnet:image conse:image conse:text conse:both
   enc=${run%%:*}; mode=${run##*:}
   echo "[calibrate] $enc $mode" >&2
   $m calibrate --dataset "$out/dataset/val.json.gz" --scenes "$out/synth" --cache "$out/cache" \
-    --encoder "$enc" --query-mode "$mode" --episodes 48 --write | tail -1
+    --encoder "$enc" --query-mode "$mode" --episodes 48 --write --force | tail -1
 done
 # The installed manifests get the new values (the set-up step applies the records).
 bash scripts/setup-deps.sh

@@ -2,7 +2,9 @@
 //!
 //! * Navigate when the best place (past the given-up ones) scores at least the threshold, when no
 //!   frontier is left to explore, or after `force_after` steps when that is set.
-//! * Navigating: STOP within `stop_radius` of the chosen place; otherwise go to the point nearest
+//! * Navigating (committed: the place stays chosen until it is reached, given up or beaten by a
+//!   place that passes the threshold while it scores under half of that one): STOP within
+//!   `stop_radius` of the chosen place; otherwise go to the point nearest
 //!   it that the agent can reach on its own map ([`super::plan::Window::project`]) and STOP on
 //!   arrival there (as near as the map lets it get). A place with no such point, or whose plan
 //!   fails, is given up and the next best place (or exploring) takes over in the same step.
@@ -58,14 +60,10 @@ impl ExplorePolicy {
                     self.target = None;
                     self.plan = None;
                 }
-                Some(_) => {}
-                None if self.navigating => {
-                    self.navigating = false;
-                    self.place = None;
-                    self.target = None;
-                    self.plan = None;
-                }
-                None => {}
+                // Committed: a place once chosen stays the goal while nothing better passes the
+                // threshold, even when its own score fades (the goal drops out of view up close,
+                // and each frame without it is averaged into its cell); only giving it up ends it.
+                Some(_) | None => {}
             }
             if let (true, Some(place)) = (self.navigating, self.place) {
                 if dist(place, agent) <= self.opts.stop_radius {

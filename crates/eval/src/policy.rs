@@ -76,7 +76,8 @@ pub trait Policy: Send {
     /// Whether it needs rendered observations (RGB/depth/semantic).
     fn needs_images(&self) -> bool;
     /// The sensors it reads when it needs images (default: RGB and depth; the semantic sensor is
-    /// ground truth no built-in policy sees).
+    /// ground truth: the exploration policies read it for their failure taxonomy, and for their
+    /// perception only with `--encoder ground-truth`).
     fn sensors(&self) -> modnav_render::Sensors {
         let on = self.needs_images();
         modnav_render::Sensors { rgb: on, depth: on, semantic: false }

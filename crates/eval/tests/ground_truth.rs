@@ -59,7 +59,8 @@ fn with_ground_truth_perception_frontier_and_imprint_find_the_goal() {
 
 /// Episodes per policy.
 const EPISODES: usize = 6;
-/// The SR floor at 1 m (measured: see docs/results.md's ground-truth rows).
+/// The SR floor at 1 m (measured at 0e088ec: 6 / 6 for both; the demo's 24 episodes with
+/// ground-truth perception: docs/results.md).
 const MIN_SR: f64 = 0.65;
 /// The most collisions as a share of all steps.
 const MAX_COLLISIONS: f64 = 0.10;

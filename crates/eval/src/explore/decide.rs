@@ -72,9 +72,7 @@ impl ExplorePolicy {
                 }
                 // Projected again whenever the plan is renewed: the map near the place fills in
                 // as the agent approaches.
-                let renew = self.plan.as_ref().is_none_or(|(_, at)| self.steps >= at + self.opts.replan_every)
-                    || self.plan_revision != revision;
-                if self.target.is_none() || renew {
+                if self.target.is_none() || self.plan_stale(revision) {
                     self.plan = None;
                     let reach = self.opts.target_reach_m;
                     let w = self.obstacle.as_ref().and_then(|om| plan::Window::new(om, agent, place, &self.bumps));
@@ -99,12 +97,11 @@ impl ExplorePolicy {
                     _ if open.is_empty() => None,
                     _ if self.kind == ExploreKind::Random => Some(open[self.rng.below(open.len())]),
                     _ => {
-                        let all: Vec<_> = frontiers.iter().filter(|f| !self.frontier_given_up(f.xy)).cloned().collect();
-                        all.iter()
-                            .zip(self.frontier_scores(&all))
-                            .map(|(f, s)| (f.xy, s))
+                        let scores = self.frontier_scores(&open);
+                        open.iter()
+                            .zip(scores)
                             .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0 .0.total_cmp(&a.0 .0)))
-                            .map(|(xy, _)| xy)
+                            .map(|(xy, _)| *xy)
                     }
                 };
                 match choice {
@@ -128,9 +125,7 @@ impl ExplorePolicy {
                 }
             }
             let target = self.target.unwrap_or(agent);
-            let stale = self.plan.as_ref().is_none_or(|(_, at)| self.steps >= at + self.opts.replan_every)
-                || self.plan_revision != revision;
-            if stale {
+            if self.plan_stale(revision) {
                 self.plan = self.plan_to(agent, target).map(|g| (g, self.steps));
                 self.plan_revision = revision;
             }
@@ -185,7 +180,7 @@ impl ExplorePolicy {
         let Some(om) = self.obstacle.as_ref() else { return Action::TurnLeft };
         let obstacles = om.obstacles();
         let clear = |h: f32| {
-            let blocked = self.blocked.iter().any(|b| b.0.distance(pos) <= 0.01 && super::angle_diff(b.1, h) < 0.05);
+            let blocked = self.heading_blocked(pos, h);
             let dir = Vec3::new(-h.sin(), 0.0, -h.cos());
             let to = self.map_xy(pos + dir * self.follower.forward);
             let bumped = self.bumps.iter().any(|b| dist(*b, to) < 0.1);
@@ -209,6 +204,13 @@ impl ExplorePolicy {
             }
         }
         Action::TurnLeft
+    }
+
+    /// Whether the plan is to be renewed: none, older than `replan_every` steps, or made before
+    /// the map's `revision`.
+    fn plan_stale(&self, revision: u64) -> bool {
+        self.plan.as_ref().is_none_or(|(_, at)| self.steps >= at + self.opts.replan_every)
+            || self.plan_revision != revision
     }
 
     /// Gives up a place or frontier (map frame) the agent's map has no way to.

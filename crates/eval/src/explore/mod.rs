@@ -23,8 +23,8 @@
 //! it get. A plan that fails never ends the episode: the place (or frontier) is given up and the
 //! next best one chosen, or the agent goes on exploring. The own map keeps the agent's radius plus
 //! `clearance_m` clear of what it has mapped (at least the navmesh's erosion), maps obstacles from
-//! `obstacle_min_height` up (furniture the navmesh's climb blocks), and marks the spot a step
-//! collided with as an obstacle, then replans. Plans are also renewed whenever the map changed.
+//! `obstacle_min_height` up (furniture the navmesh's climb blocks), and blocks for planning the
+//! point a collided step could not reach, then replans. Plans are also renewed whenever the map changed.
 //!
 //! Every episode records what it did and why it failed ([`diagnose`]).
 //!
@@ -126,7 +126,7 @@ pub struct ExplorePolicy {
     goal_points: std::collections::BTreeSet<(i32, i32)>,
     /// The chosen place while navigating (map frame); `target` is where the follower goes.
     place: Option<(f32, f32)>,
-    /// Places and frontiers given up (map frame).
+    /// Places given up (map frame).
     given_up: Vec<(f32, f32)>,
     /// Frontiers given up since the last time every frontier was (map frame).
     given_up_frontiers: Vec<(f32, f32)>,
@@ -153,6 +153,11 @@ fn angle_diff(a: f32, b: f32) -> f32 {
 
 /// Given-up places and frontiers are avoided within this distance, metres.
 const GIVE_UP_RADIUS: f32 = 0.75;
+
+/// Whether `xy` lies within [`GIVE_UP_RADIUS`] of one of `points`.
+fn near_any(points: &[(f32, f32)], xy: (f32, f32)) -> bool {
+    points.iter().any(|g| (g.0 - xy.0).hypot(g.1 - xy.1) < GIVE_UP_RADIUS)
+}
 
 impl ExplorePolicy {
     /// A policy of `kind` with `encoder` and `retrieve`.
@@ -246,14 +251,20 @@ impl ExplorePolicy {
         (p.x, p.y)
     }
 
-    /// Whether `xy` (map frame) lies near a given-up place or frontier.
+    /// Whether place `xy` (map frame) lies near a given-up one.
     fn is_given_up(&self, xy: (f32, f32)) -> bool {
-        self.given_up.iter().any(|g| (g.0 - xy.0).hypot(g.1 - xy.1) < GIVE_UP_RADIUS)
+        near_any(&self.given_up, xy)
     }
 
     /// Whether frontier `xy` (map frame) lies near a given-up one.
     fn frontier_given_up(&self, xy: (f32, f32)) -> bool {
-        self.given_up_frontiers.iter().any(|g| (g.0 - xy.0).hypot(g.1 - xy.1) < GIVE_UP_RADIUS)
+        near_any(&self.given_up_frontiers, xy)
+    }
+
+    /// Whether a forward move from `pos` with heading `yaw` already collided (the agent has not
+    /// moved since).
+    fn heading_blocked(&self, pos: Vec3, yaw: f32) -> bool {
+        self.blocked.iter().any(|b| b.0.distance(pos) <= 0.01 && angle_diff(b.1, yaw) < 0.05)
     }
 
     /// The best place to go and its score, past the given-up ones. Ground-truth `frontier` goes to
@@ -299,11 +310,11 @@ impl ExplorePolicy {
         Some(best)
     }
 
-    fn frontier_scores(&self, fs: &[modnav_map::interface::Frontier]) -> Vec<f32> {
-        let xy: Vec<(f32, f32)> = fs.iter().map(|f| f.xy).collect();
+    /// The score of each frontier waypoint `xy` (map frame).
+    fn frontier_scores(&self, xy: &[(f32, f32)]) -> Vec<f32> {
         match self.kind {
             ExploreKind::Imprint => match &self.grid {
-                Some(g) => g.score_places(&xy).into_iter().map(|v| v.unwrap_or(0.0)).collect(),
+                Some(g) => g.score_places(xy).into_iter().map(|v| v.unwrap_or(0.0)).collect(),
                 None => vec![0.0; xy.len()],
             },
             ExploreKind::Frontier => xy
@@ -541,10 +552,7 @@ impl Policy for ExplorePolicy {
         } else if self.blocked.first().is_some_and(|b| b.0.distance(obs.state.position) > 0.01) {
             self.blocked.clear();
         }
-        let yaw = yaw_of(obs.state.rotation);
-        if action == Action::MoveForward
-            && self.blocked.iter().any(|b| b.0.distance(obs.state.position) <= 0.01 && angle_diff(b.1, yaw) < 0.05)
-        {
+        if action == Action::MoveForward && self.heading_blocked(obs.state.position, yaw_of(obs.state.rotation)) {
             action = self.turn_towards_target(obs);
         }
         self.timing.plan_s += t2.elapsed().as_secs_f64();
